@@ -196,8 +196,7 @@ def fill_holes(engine, state: TileState, matcher, min_area: float = 0.5, opening
     largest copy inside the hole (extremal containment, section 5.4), at
     most at its desired size.
     """
-    polys = state.polygons(engine.domain, engine.tiles)
-    mean_area = float(shapely.area(polys).mean())
+    mean_area = float(np.mean(state.scales**2))  # meta objects have unit area
     added = []
     for part in engine.partitions(state):
         chart_polys = engine.chart_polygons(part)

@@ -20,6 +20,7 @@ from shapely.geometry import MultiPolygon, Polygon, box
 
 from .errors import GeometryError, InputError
 from .geometry import polygon_rings, resample_ring, transform_rings
+from .metrics import overlapping_pairs
 from .raster import IMAGE_SUFFIXES, mask_to_geometry, read_image, silhouette_mask
 from .sampling import blue_noise
 from .svg_io import read_svg_polygons
@@ -71,11 +72,26 @@ class Domain(Protocol):
     def charts(self, centers: np.ndarray, angles: np.ndarray, spacing: float) -> list[Chart]:
         """Charts covering every tile; ``spacing`` is the barrier sample spacing."""
 
-    def tile_polygons(self, centers, angles, scales, shapes) -> list[Polygon]:
-        """Tile outlines as 2D polygons for validation, coverage and output."""
+    def tile_polygons(self, centers, angles, scales, shapes):
+        """Tile outlines in the domain's own geometry (``len()`` = tile count).
 
-    def contains(self, polygons) -> np.ndarray:
-        """Whether each tile polygon lies inside the domain, ``(n,) bool``."""
+        The plane gives shapely polygons; a surface gives planar 3D polygons on
+        the tangent planes. Whatever it is, :meth:`conflicts` checks it and the
+        layout is built from it.
+        """
+
+    def conflicts(self, polygons) -> tuple[np.ndarray, np.ndarray]:
+        """Exact invariant check of tile outlines.
+
+        Returns ``(pairs (p, 2) int, outside (q,) int)``: pairs ``i < j`` of
+        overlapping tiles, and tiles not inside the domain (or crossing a barrier).
+        """
+
+    def blend(self, centers, angles, new_centers, new_angles, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Poses a fraction ``t (n,)`` of the way from each old pose to its new one, on the domain."""
+
+    def tile_records(self, polygons) -> list[dict]:
+        """Per tile, the :class:`~mosaic2d.layout.PlacedTile` fields of its outline (``polygon``, ...)."""
 
 
 def _identity(centers, angles):
@@ -154,7 +170,18 @@ class PlaneDomain:
         return shapely.polygons(rings)
 
     def contains(self, polygons) -> np.ndarray:
+        """Whether each polygon lies inside the domain, ``(n,) bool``."""
         return shapely.covers(self.geometry, np.asarray(polygons, dtype=object))
+
+    def conflicts(self, polygons) -> tuple[np.ndarray, np.ndarray]:
+        polys = np.asarray(polygons, dtype=object)
+        return overlapping_pairs(polys), np.flatnonzero(~self.contains(polys))
+
+    def blend(self, centers, angles, new_centers, new_angles, t):
+        return centers + t[:, None] * (new_centers - centers), angles + t * (new_angles - angles)
+
+    def tile_records(self, polygons) -> list[dict]:
+        return [{"polygon": np.asarray(p.exterior.coords)[:-1]} for p in polygons]
 
     def to_json(self) -> dict:
         """The ``domain`` entry of a layout file."""

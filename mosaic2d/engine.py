@@ -19,9 +19,8 @@ from . import combinatorics, containment
 from .errors import InputError
 from .geometry import resample_ring, ring_spacing, transform_rings
 from .matching import ShapeMatcher
-from .metrics import overlapping_pairs
 from .partition import BARRIER, chordal_axis
-from .placement import TileState, initial_state, tile_count
+from .placement import TileState, initial_state, invalid_tiles, tile_count
 from .progress import Progress, ensure
 from .tiles import TileSet
 
@@ -170,32 +169,61 @@ class Engine:
                                  np.searchsorted(support, chart.tiles))
 
     def step(self, state: TileState, barrier: float) -> TileState:
-        """One relaxation iteration: partition, contain, cap at the barrier, map back, verify."""
+        """One relaxation iteration: partition, contain, cap at the barrier, map back, verify.
+
+        The containment problems of all charts are solved in one batch, so a
+        surface with many charts costs about what one chart of the plane does.
+        """
         desired = self.desired(state)
         centers = state.centers.copy()
         angles = state.angles.copy()
         scales = state.scales.copy()
-        for part in self.partitions(state):
-            chart, axis, pos, owner = part.chart, part.axis, part.pos, part.owner
-            # optimise only the chart's own tiles (its support also holds neighbours)
-            wanted = np.isin(owner, pos)
-            remap = np.full(len(chart.support), -1)
-            remap[pos] = np.arange(len(pos))
-            edge_keep = np.isin(axis.label, pos)
-            margin = self.params.margin * self.ring_spacing[state.shape[chart.tiles]] * state.scales[chart.tiles]
-            sample_id = np.full(len(axis.points), -1)
-            sample_id[np.flatnonzero(wanted)] = np.arange(wanted.sum())
-            near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
-            res = containment.solve(part.local[wanted], remap[owner[wanted]], part.c2[pos], axis.start[edge_keep],
-                                    axis.end[edge_keep], remap[axis.label[edge_keep]], margin,
-                                    pairs=containment.triangle_pairs(near), rounds=self.params.lp_rounds)
+        parts = list(self.partitions(state))
+        res = containment.solve(*self._containment_batch(state, parts), rounds=self.params.lp_rounds)
+        first = 0
+        for part in parts:
+            chart, pos = part.chart, part.pos
+            k = slice(first, first + len(pos))
+            first += len(pos)
             # Algorithm 2, lines 8-12: cap the scale at the active barrier, keep rotation and translation
             cap = barrier * desired[chart.tiles] / state.scales[chart.tiles]
-            rel = np.minimum(res.scale, cap)
-            c_new, a_new = chart.from_chart(part.c2[pos] + res.translation, part.a2[pos] + res.rotation)
+            rel = np.minimum(res.scale[k], cap)
+            c_new, a_new = chart.from_chart(part.c2[pos] + res.translation[k], part.a2[pos] + res.rotation[k])
             centers[chart.tiles], angles[chart.tiles] = c_new, a_new
             scales[chart.tiles] = state.scales[chart.tiles] * rel
         return self._verified(state, TileState(state.shape, centers, angles, scales))
+
+    def _containment_batch(self, state: TileState, parts: list[ChartPartition]) -> tuple:
+        """Arguments of :func:`containment.solve` for the own tiles of every chart, concatenated.
+
+        Chart ``c``'s tiles are numbered after those of charts ``0..c-1``;
+        each tile's samples and cell edges stay in its chart's coordinates
+        (the containment of a tile only relates its own samples and edges).
+        """
+        local, owner, centers, start, end, label, margin, pairs = ([] for _ in range(8))
+        n_tiles = n_samples = n_edges = 0
+        for part in parts:
+            axis, pos = part.axis, part.pos
+            wanted = np.isin(part.owner, pos)  # optimise only the chart's own tiles, not its neighbours
+            remap = np.full(len(part.chart.support), -1)
+            remap[pos] = np.arange(len(pos))
+            edge_keep = np.isin(axis.label, pos)
+            sample_id = np.full(len(axis.points), -1)
+            sample_id[np.flatnonzero(wanted)] = np.arange(wanted.sum())
+            near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
+            local.append(part.local[wanted])
+            owner.append(remap[part.owner[wanted]] + n_tiles)
+            centers.append(part.c2[pos])
+            start.append(axis.start[edge_keep])
+            end.append(axis.end[edge_keep])
+            label.append(remap[axis.label[edge_keep]] + n_tiles)
+            tiles = part.chart.tiles
+            margin.append(self.params.margin * self.ring_spacing[state.shape[tiles]] * state.scales[tiles])
+            pairs.append(containment.triangle_pairs(near) + [n_samples, n_edges])
+            n_tiles, n_samples, n_edges = n_tiles + len(pos), n_samples + int(wanted.sum()), n_edges + int(edge_keep.sum())
+        local, centers, start, end = (np.vstack(x) for x in (local, centers, start, end))
+        owner, label, margin = (np.concatenate(x) for x in (owner, label, margin))
+        return local, owner, centers, start, end, label, margin, np.vstack(pairs)
 
     def chart_polygons(self, part: ChartPartition) -> np.ndarray:
         """Outlines of a chart's support tiles in chart coordinates, ``(m,)`` polygons."""
@@ -274,26 +302,18 @@ class Engine:
         step = np.ones(len(new))
         current = new
         for _ in range(4 * len(new)):
-            polys = current.polygons(self.domain, self.tiles)
-            moving = step > 0
-            bad = ~np.asarray(self.domain.contains(polys), dtype=bool)
-            pairs = overlapping_pairs(polys)
-            if len(pairs):
-                bad[pairs.ravel()] = True
-            bad &= moving
+            bad = invalid_tiles(current.polygons(self.domain, self.tiles), self.domain) & (step > 0)
             if not bad.any():
                 return current
             self.reverted += int(bad.sum())
             step[bad] = np.where(step[bad] > 0.5 ** halvings, 0.5 * step[bad], 0.0)
-            current = _blend(old, new, step)
+            current = self._blend(old, new, step)
         return old
 
-
-def _blend(old: TileState, new: TileState, step: np.ndarray) -> TileState:
-    """Poses ``old + step * (new - old)`` per tile (scale, angle and centre interpolated)."""
-    w = step[:, None]
-    return TileState(new.shape, old.centers + w * (new.centers - old.centers), old.angles + step * (new.angles - old.angles),
-                     old.scales + step * (new.scales - old.scales))
+    def _blend(self, old: TileState, new: TileState, step: np.ndarray) -> TileState:
+        """Poses a fraction ``step`` of the way from ``old`` to ``new`` per tile (``Domain.blend``)."""
+        centers, angles = self.domain.blend(old.centers, old.angles, new.centers, new.angles, step)
+        return TileState(new.shape, centers, angles, old.scales + step * (new.scales - old.scales))
 
 
 STAGES = ("relax", "permute", "replace", "fill")

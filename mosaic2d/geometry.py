@@ -34,6 +34,14 @@ def signed_area(v: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
+def polygon_area(v: np.ndarray) -> float:
+    """Area of a simple planar polygon, ``(k, 2)`` (shoelace) or ``(k, 3)`` (Newell's normal)."""
+    v = np.asarray(v, dtype=np.float64)
+    if v.shape[1] == 2:
+        return abs(signed_area(v))
+    return 0.5 * float(np.linalg.norm(np.cross(v, np.roll(v, -1, axis=0)).sum(axis=0)))
+
+
 def centroid(v: np.ndarray) -> np.ndarray:
     """Area centroid of a simple ring, ``(2,)``."""
     x, y = v[:, 0], v[:, 1]

@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 from shapely.geometry import Polygon
+
+from .geometry import polygon_area
 
 
 @dataclass(frozen=True)
@@ -17,8 +18,9 @@ class PlacedTile:
     ----------
     shape : str
         Name of the meta object (tile-set entry) it is a copy of.
-    polygon : (k, 2) float
-        Outline in domain coordinates, counter-clockwise.
+    polygon : (k, 2) or (k, 3) float
+        Outline in domain coordinates, counter-clockwise (seen from ``normal``
+        on a surface, where it is a planar polygon on the tile's tangent plane).
     scale : float
         Linear scale relative to the unit-area meta object.
     angle : float
@@ -27,6 +29,8 @@ class PlacedTile:
         Position of the meta object's centroid.
     color : (3,) int or None
         Fill colour as RGB 0-255, where the method chose one (image mosaics).
+    normal : (3,) float or None
+        Unit normal of the tile's plane (surface layouts only).
     """
 
     shape: str
@@ -35,10 +39,11 @@ class PlacedTile:
     angle: float
     center: np.ndarray
     color: tuple[int, int, int] | None = None
+    normal: np.ndarray | None = None
 
     @property
     def area(self) -> float:
-        return float(Polygon(self.polygon).area)
+        return polygon_area(self.polygon)
 
 
 @dataclass
@@ -46,7 +51,8 @@ class Layout:
     """Placed tiles on a domain, with the run's parameters and statistics.
 
     ``coverage`` is always recomputed from the tile polygons (sum of tile
-    areas over domain area), never stored state.
+    areas over domain area), never stored state. ``polygons()`` is the
+    planar view (shapely); surface tiles are 3D polygons.
     """
 
     domain: object
@@ -62,9 +68,7 @@ class Layout:
 
     @property
     def coverage(self) -> float:
-        if not self.tiles:
-            return 0.0
-        return float(shapely.area(self.polygons()).sum() / self.domain.area)
+        return float(sum(t.area for t in self.tiles) / self.domain.area)
 
     def __len__(self) -> int:
         return len(self.tiles)

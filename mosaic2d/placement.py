@@ -8,7 +8,6 @@ import numpy as np
 
 from .errors import InputError
 from .layout import Layout, PlacedTile
-from .metrics import overlapping_pairs
 from .tiles import TileSet
 
 #: Refuse to plan more tiles than this without an explicit --n.
@@ -46,17 +45,16 @@ class TileState:
         """The state of the tiles ``index`` (bool mask or int array)."""
         return TileState(self.shape[index], self.centers[index], self.angles[index], self.scales[index])
 
-    def polygons(self, domain, tiles: TileSet) -> np.ndarray:
-        """Tile outlines as shapely polygons, ``(n,)`` object array."""
+    def polygons(self, domain, tiles: TileSet):
+        """Tile outlines in the domain's geometry (:meth:`Domain.tile_polygons`)."""
         shapes = [tiles[k].vertices for k in self.shape]
-        return np.asarray(domain.tile_polygons(self.centers, self.angles, self.scales, shapes), dtype=object)
+        return domain.tile_polygons(self.centers, self.angles, self.scales, shapes)
 
     def to_layout(self, domain, tiles: TileSet, **meta) -> Layout:
         """A :class:`Layout` of these tiles (``meta``: method, seed, params, stats)."""
-        placed = []
-        for poly, k, s, a, c in zip(self.polygons(domain, tiles), self.shape, self.scales, self.angles, self.centers):
-            placed.append(PlacedTile(tiles[int(k)].name, np.asarray(poly.exterior.coords)[:-1], float(s), float(a),
-                                     np.asarray(c, dtype=float)))
+        records = domain.tile_records(self.polygons(domain, tiles))
+        placed = [PlacedTile(tiles[int(k)].name, scale=float(s), angle=float(a), center=np.asarray(c, dtype=float),
+                             **rec) for rec, k, s, a, c in zip(records, self.shape, self.scales, self.angles, self.centers)]
         return Layout(domain, placed, **meta)
 
 
@@ -111,8 +109,9 @@ def initial_state(domain, tiles: TileSet, n: int, rng: np.random.Generator, shri
 
 
 def invalid_tiles(polygons, domain) -> np.ndarray:
-    """``(n,) bool``: tiles that overlap another tile or are not inside the domain."""
-    bad = ~np.asarray(domain.contains(polygons), dtype=bool)
-    pairs = overlapping_pairs(polygons)
+    """``(n,) bool``: tiles that overlap another tile or are not inside the domain (``domain.conflicts``)."""
+    pairs, outside = domain.conflicts(polygons)
+    bad = np.zeros(len(polygons), dtype=bool)
+    bad[outside] = True
     bad[pairs.ravel()] = True
     return bad
