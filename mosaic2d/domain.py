@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Protocol
 
@@ -45,9 +46,10 @@ class Chart:
         tangent planes).
     barrier : (b, 2) float
         Barrier samples (boundaries, features) expressed in the chart.
-    region : shapely geometry
-        The part of the domain the chart covers, in chart coordinates (where
-        uncovered holes are looked for, section 6.2).
+    region_of : callable
+        ``() -> shapely geometry``: the part of the domain the chart covers, in
+        chart coordinates (where uncovered holes are looked for, section 6.2);
+        evaluated once, on first use of :attr:`region`.
     """
 
     tiles: np.ndarray
@@ -55,7 +57,12 @@ class Chart:
     to_chart: object
     from_chart: object
     barrier: np.ndarray
-    region: object
+    region_of: object
+
+    @cached_property
+    def region(self):
+        """The chart's part of the domain, in chart coordinates."""
+        return self.region_of()
 
 
 class Domain(Protocol):
@@ -154,7 +161,7 @@ class PlaneDomain:
 
     def charts(self, centers, angles, spacing: float) -> list[Chart]:
         every = np.arange(len(centers))
-        return [Chart(every, every, _identity, _identity, self.barrier_samples(spacing), self.geometry)]
+        return [Chart(every, every, _identity, _identity, self.barrier_samples(spacing), lambda: self.geometry)]
 
     def tile_polygons(self, centers, angles, scales, shapes) -> np.ndarray:
         if len(shapes) == 0:

@@ -1,0 +1,388 @@
+"""A triangle-mesh surface as a packing domain (Hu et al. 2016, sections 3, 5 and 7).
+
+:class:`SurfaceDomain` implements the :class:`mosaic2d.domain.Domain`
+protocol, so the planar engine packs a surface unchanged:
+
+- tiles are planar polygons on the tangent plane at their centre (section 3);
+  a tile's angle is measured in a reference tangent frame at its centre
+  (:meth:`SurfaceDomain.frames`), and every pose conversion goes through 3D
+  directions, so the frame field may be anything smooth enough locally;
+- tiles are grouped into local charts of bounded normal spread; a chart is the
+  plane through the group with the group's mean normal, and its map is the
+  orthogonal projection (the paper's choice, Algorithm 2 line 4). The chart
+  map is inverted exactly on the surface (the patch is a height field over
+  its chart), so a tile that does not move stays where it is;
+- moved centres are put back on the surface and their direction is carried
+  into the new tangent plane by the chart's inverse projection
+  (Algorithm 2, line 14: "align the tiles with the tangent planes");
+- two tiles are checked for overlap in the plane of their mean normal (a
+  chart the pair shares), and a tile may not cross a barrier: an open
+  boundary or a sharp feature curve, a two-sided barrier (section 5.3).
+
+Notes
+-----
+Deviation: the paper triangulates all samples over the surface and projects
+each cell onto its tile's tangent plane. Here each chart's samples are
+projected first and triangulated in the chart (one Delaunay per chart); with
+the normal spread of a chart bounded by ``chart_angle`` the two differ by the
+foreshortening ``cos(chart_angle)`` at most, and the exact overlap check
+after every step keeps the layout valid whatever the chart error.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import shapely
+import trimesh
+from scipy.spatial import cKDTree
+
+from mosaic2d.domain import Chart
+from mosaic2d.geometry import transform_rings
+from mosaic2d.metrics import AREA_TOLERANCE
+
+from .barriers import barrier_segments, sample_segments
+from .mesh import closest_point, interpolate, load_mesh, smooth_normals
+from .sampling import initial_points
+from .sizing import desired_tile_size
+
+#: A fixed, generic direction; a tile's reference frame is its projection onto
+#: the tangent plane (``_AXIS_2`` where the normal is nearly parallel to it).
+_AXIS_1 = np.array([0.267, 0.535, 0.802])
+_AXIS_2 = np.array([0.872, -0.218, 0.436])
+
+
+@dataclass(frozen=True)
+class TangentPolygons:
+    """Tile outlines on a surface: planar polygons on the tangent planes.
+
+    Attributes
+    ----------
+    local : list of (k, 2) float
+        Each outline in its tile's own frame ``(u, v)`` (centre at the origin).
+    centers, normals, u, v : (n, 3) float
+        Tile centre, unit normal and in-plane axes (``u`` the meta object's x axis).
+    radius : (n,) float
+        Largest distance of an outline vertex from its centre.
+    """
+
+    local: list
+    centers: np.ndarray
+    normals: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    radius: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.local)
+
+    def rings(self) -> list[np.ndarray]:
+        """Each outline in 3D, ``(k, 3)``, counter-clockwise seen from its normal."""
+        return [c + p[:, :1] * u + p[:, 1:] * v for p, c, u, v in zip(self.local, self.centers, self.u, self.v)]
+
+
+@dataclass(eq=False)
+class SurfaceDomain:
+    """A triangle mesh to pack tiles on.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        The base surface (cleaned, see :func:`surface.mesh.load_mesh`), in its own units.
+    name : str
+        How the mesh was given (recorded in the layout).
+    feature_angle : float
+        Dihedral angle in degrees above which an edge is a sharp feature (section 5.3).
+    adaptive : bool
+        Desired tile size from curvature (section 7: DTS); uniform when False.
+    chart_angle : float
+        Largest angle in degrees between a tile's normal and its chart's normal.
+    chart_tiles : int
+        Largest number of tiles optimised in one chart.
+    """
+
+    mesh: trimesh.Trimesh
+    name: str = "mesh"
+    feature_angle: float = 60.0
+    adaptive: bool = True
+    chart_angle: float = 25.0
+    chart_tiles: int = 96
+    _cache: dict = field(default_factory=dict, init=False, repr=False)
+
+    def __post_init__(self):
+        mesh = self.mesh
+        self.area = float(mesh.area)
+        self.segments = barrier_segments(mesh, self.feature_angle)
+        mid = self.segments.mean(axis=1) if len(self.segments) else np.empty((0, 3))
+        self._segment_tree = cKDTree(mid) if len(mid) else None
+        self._segment_reach = 0.5 * float(np.linalg.norm(self.segments[:, 1] - self.segments[:, 0], axis=1).max()) \
+            if len(self.segments) else 0.0
+        self.orientable = bool(mesh.is_winding_consistent)
+        dts = desired_tile_size(mesh) if self.adaptive else np.ones(len(mesh.vertices))
+        # scale so that n tiles placed with density ~ dts^-2 cover the area: size = dts * sqrt(Z / area)
+        z = float(np.sum(mesh.area_faces * (dts[mesh.faces] ** -2.0).mean(axis=1)))
+        self.vertex_size = dts * np.sqrt(z / self.area)
+        self._face_tree = cKDTree(mesh.triangles_center)
+
+    # -- locating points -----------------------------------------------------
+    def locate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Closest surface point, face, barycentric coordinates and smooth unit normal of each point.
+
+        The last few answers are cached: the engine asks for the same centres
+        several times per step.
+        """
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        key = hashlib.sha1(points.tobytes()).hexdigest()
+        hit = self._cache.get(key)
+        if hit is None:
+            p, face, bary = closest_point(self.mesh, points)
+            hit = (p, face, bary, smooth_normals(self.mesh, face, bary))
+            if len(self._cache) > 16:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = hit
+        return hit
+
+    def frames(self, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Unit normal and reference tangent frame ``(n, f1, f2)`` at surface points, each ``(m, 3)``."""
+        _, _, _, n = self.locate(centers)
+        axis = np.where((np.abs(n @ _AXIS_1) < 0.9)[:, None], _AXIS_1, _AXIS_2)
+        f1 = _unit(axis - np.einsum("ij,ij->i", axis, n)[:, None] * n)
+        return n, f1, np.cross(n, f1)
+
+    def directions(self, centers: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Normals and the tangent direction of each tile's x axis, ``(m, 3)`` each."""
+        n, f1, f2 = self.frames(centers)
+        return n, np.cos(angles)[:, None] * f1 + np.sin(angles)[:, None] * f2
+
+    def angles_of(self, centers: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Angle of tangent directions ``u`` in the reference frames at ``centers``."""
+        _, f1, f2 = self.frames(centers)
+        return np.arctan2(np.einsum("ij,ij->i", u, f2), np.einsum("ij,ij->i", u, f1))
+
+    # -- Domain protocol -------------------------------------------------------
+    def initial_positions(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        points, _, _ = initial_points(self.mesh, n, density=self.vertex_size ** -2.0, rng=rng)
+        return self.locate(points)[0]
+
+    def size_field(self, centers: np.ndarray) -> np.ndarray:
+        _, face, bary, _ = self.locate(centers)
+        return interpolate(self.mesh, self.vertex_size, face, bary)
+
+    def barrier_samples(self, spacing: float) -> np.ndarray:
+        """Samples of every barrier curve no further than ``spacing`` apart, ``(b, 3)``."""
+        key = ("barrier", round(spacing, 12))
+        if key not in self._cache:
+            self._cache[key] = sample_segments(self.segments, spacing) if len(self.segments) else np.empty((0, 3))
+        return self._cache[key]
+
+    def charts(self, centers, angles, spacing: float) -> list[Chart]:
+        """Charts of bounded normal spread covering every tile (Algorithm 2, line 4)."""
+        centers = np.asarray(centers, dtype=np.float64)
+        normals, u = self.directions(centers, angles)
+        tree = cKDTree(centers)
+        size = float(np.sqrt(self.area / max(len(centers), 1)))  # mean tile spacing
+        reach = 3.0 * size * float(self.vertex_size.max() / np.median(self.vertex_size)) ** 0.5
+        barrier = self.barrier_samples(spacing)
+        barrier_tree = cKDTree(barrier) if len(barrier) else None
+        charts = []
+        for group in self._groups(centers, normals, tree, size):
+            o = centers[group].mean(axis=0)
+            nc = _unit(normals[group].sum(axis=0)[None])[0]
+            e1 = _unit(np.cross(nc, _AXIS_1 if abs(nc @ _AXIS_1) < 0.9 else _AXIS_2)[None])[0]
+            basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
+            r = float(np.linalg.norm(centers[group] - o, axis=1).max()) + reach
+            near = np.array(sorted(set(tree.query_ball_point(o, r)) | set(group.tolist())), dtype=int)
+            facing = self._facing(normals[near] @ nc)
+            support = near[facing | np.isin(near, group)]
+            b = barrier[barrier_tree.query_ball_point(o, r)] if barrier_tree is not None else np.empty((0, 3))
+            b = b[np.abs((b - o) @ nc) < 0.5 * r]
+            charts.append(Chart(np.sort(group), support, *self._chart_maps(o, nc, basis, support, centers),
+                                (b - o) @ basis.T, self._region_of(o, nc, basis, np.sort(group), centers)))
+        return charts
+
+    def tile_polygons(self, centers, angles, scales, shapes) -> TangentPolygons:
+        centers = np.asarray(centers, dtype=np.float64)
+        normals, u = self.directions(centers, np.asarray(angles, dtype=np.float64))
+        v = np.cross(normals, u)
+        if len(shapes) == 0:
+            return TangentPolygons([], centers, normals, u, v, np.empty(0))
+        pts, owner = transform_rings(shapes, scales, np.zeros(len(shapes)))
+        cuts = np.cumsum([len(s) for s in shapes])[:-1]
+        radius = np.zeros(len(shapes))
+        np.maximum.at(radius, owner, np.hypot(pts[:, 0], pts[:, 1]))
+        return TangentPolygons(np.split(pts, cuts), centers, normals, u, v, radius)
+
+    def conflicts(self, polygons: TangentPolygons) -> tuple[np.ndarray, np.ndarray]:
+        """Overlapping pairs (checked in the plane of the pair's mean normal) and barrier-crossing tiles."""
+        return self._overlaps(polygons), self._crossing(polygons)
+
+    def blend(self, centers, angles, new_centers, new_angles, t):
+        n0, u0 = self.directions(centers, angles)
+        n1, u1 = self.directions(new_centers, new_angles)
+        p = self.locate(centers + t[:, None] * (new_centers - centers))[0]
+        n = self.frames(p)[0]
+        u = (1 - t)[:, None] * u0 + t[:, None] * u1
+        u = _unit(u - np.einsum("ij,ij->i", u, n)[:, None] * n)
+        return p, self.angles_of(p, u)
+
+    def tile_records(self, polygons: TangentPolygons) -> list[dict]:
+        return [{"polygon": ring, "normal": n} for ring, n in zip(polygons.rings(), polygons.normals)]
+
+    def to_json(self) -> dict:
+        """The ``domain`` entry of a layout file."""
+        return {"kind": "surface", "mesh": self.name, "area": self.area, "feature_angle": self.feature_angle,
+                "adaptive": self.adaptive}
+
+    # -- internals -------------------------------------------------------------
+    def _facing(self, cosine: np.ndarray) -> np.ndarray:
+        """Which normals face the same way as a reference (either way on a non-orientable mesh)."""
+        return (np.abs(cosine) if not self.orientable else cosine) > np.cos(np.radians(70.0))
+
+    def _groups(self, centers, normals, tree, size) -> list[np.ndarray]:
+        """Tiles grouped by breadth-first growth over neighbours, normal spread <= ``chart_angle``.
+
+        Deterministic: seeds are taken in index order, neighbours by distance.
+        """
+        n = len(centers)
+        k = min(9, n)
+        _, nbr = tree.query(centers, k=k)
+        nbr = np.atleast_2d(nbr)
+        cos_max = np.cos(np.radians(self.chart_angle))
+        group_of = np.full(n, -1)
+        groups = []
+        for seed in range(n):
+            if group_of[seed] >= 0:
+                continue
+            members, queue, head = [seed], [seed], 0
+            group_of[seed] = len(groups)
+            ref = normals[seed]
+            while head < len(queue) and len(members) < self.chart_tiles:
+                for j in nbr[queue[head], 1:]:
+                    if group_of[j] < 0 and self._facing(np.array([normals[j] @ ref]))[0] \
+                            and abs(normals[j] @ ref) >= cos_max:
+                        group_of[j] = len(groups)
+                        members.append(j)
+                        queue.append(j)
+                        if len(members) >= self.chart_tiles:
+                            break
+                head += 1
+            groups.append(np.array(members))
+        return groups
+
+    def _chart_maps(self, o, nc, basis, support, centers):
+        """The chart's projection and its exact inverse on the surface."""
+        c2_support = (centers[support] - o) @ basis.T
+        heights = (centers[support] - o) @ nc
+        support_tree = cKDTree(c2_support)
+
+        def to_chart(c, a):
+            n, u = self.directions(c, a)
+            u2 = u @ basis.T
+            return (c - o) @ basis.T, np.arctan2(u2[:, 1], u2[:, 0])
+
+        def from_chart(c2, a2):
+            c2 = np.asarray(c2, dtype=np.float64)
+            _, nearest = support_tree.query(c2)
+            x = o + c2 @ basis + heights[nearest][:, None] * nc
+            for _ in range(6):  # Newton on the height field: find the surface point that projects to c2
+                p, _, _, n = self.locate(x)
+                r = c2 - (p - o) @ basis.T
+                if np.abs(r).max(initial=0.0) < 1e-10 * (1.0 + np.abs(c2).max(initial=0.0)):
+                    break
+                x = p + _lift(r @ basis, n, nc)
+            n = self.frames(p)[0]
+            u2 = np.cos(a2)[:, None] * basis[0] + np.sin(a2)[:, None] * basis[1]
+            return p, self.angles_of(p, _unit(_lift(u2, n, nc)))
+
+        return to_chart, from_chart
+
+    def _region_of(self, o, nc, basis, tiles, centers):
+        """``() ->`` the chart's part of the surface: faces nearest to its tiles, projected."""
+
+        def region():
+            _, owner = cKDTree(centers).query(self.mesh.triangles_center)
+            mine = np.isin(owner, tiles) & self._facing(self.mesh.face_normals @ nc)
+            tri = (self.mesh.triangles[mine] - o) @ basis.T
+            return shapely.union_all(shapely.make_valid(shapely.polygons(tri)))
+
+        return region
+
+    def _overlaps(self, tp: TangentPolygons) -> np.ndarray:
+        n = len(tp)
+        if n < 2:
+            return np.empty((0, 2), dtype=int)
+        pairs = cKDTree(tp.centers).query_pairs(2.0 * float(tp.radius.max()), output_type="ndarray")
+        if len(pairs) == 0:
+            return np.empty((0, 2), dtype=int)
+        i, j = pairs[:, 0], pairs[:, 1]
+        d = np.linalg.norm(tp.centers[i] - tp.centers[j], axis=1)
+        cos = np.einsum("ij,ij->i", tp.normals[i], tp.normals[j])
+        keep = (d < tp.radius[i] + tp.radius[j]) & self._facing(cos)
+        i, j, cos = i[keep], j[keep], cos[keep]
+        sign = np.where(cos < 0, -1.0, 1.0)[:, None]  # a non-orientable mesh may flip a neighbour's normal
+        m = _unit(tp.normals[i] + sign * tp.normals[j])
+        g1 = _unit(tp.u[i] - np.einsum("ij,ij->i", tp.u[i], m)[:, None] * m)
+        g2 = np.cross(m, g1)
+        polys = []
+        for side in (i, j):
+            pts = np.vstack([tp.local[t] for t in side]) if len(side) else np.empty((0, 2))
+            counts = np.array([len(tp.local[t]) for t in side], dtype=int)
+            pair = np.repeat(np.arange(len(side)), counts)
+            xyz = tp.centers[side][pair] + pts[:, :1] * tp.u[side][pair] + pts[:, 1:] * tp.v[side][pair]
+            xy = np.c_[np.einsum("ij,ij->i", xyz, g1[pair]), np.einsum("ij,ij->i", xyz, g2[pair])]
+            polys.append(_polygons(xy, counts))
+        hit = shapely.intersects(polys[0], polys[1])
+        area = np.zeros(len(i))
+        area[hit] = shapely.area(shapely.intersection(polys[0][hit], polys[1][hit]))
+        tol = AREA_TOLERANCE * float(np.mean([shapely.area(polys[0]).mean(), shapely.area(polys[1]).mean()])) \
+            if len(i) else 0.0
+        bad = area > tol
+        return np.c_[i[bad], j[bad]]
+
+    def _crossing(self, tp: TangentPolygons) -> np.ndarray:
+        """Tiles whose outline crosses a barrier segment projected onto the tile's plane."""
+        if self._segment_tree is None or len(tp) == 0:
+            return np.empty(0, dtype=int)
+        hits = self._segment_tree.query_ball_point(tp.centers, tp.radius + self._segment_reach)
+        counts = np.array([len(h) for h in hits], dtype=int)
+        if counts.sum() == 0:
+            return np.empty(0, dtype=int)
+        tile = np.repeat(np.arange(len(tp)), counts)
+        seg = self.segments[np.concatenate([np.asarray(h, dtype=int) for h in hits if len(h)])]
+        rel = seg - tp.centers[tile][:, None]
+        h = np.einsum("ikj,ij->ik", rel, tp.normals[tile])
+        near = np.abs(h).min(axis=1) < 0.5 * tp.radius[tile]
+        xy = np.stack([np.einsum("ikj,ij->ik", rel, tp.u[tile]), np.einsum("ikj,ij->ik", rel, tp.v[tile])], -1)
+        tile, xy = tile[near], xy[near]
+        lines = shapely.linestrings(xy.reshape(-1, 2), indices=np.repeat(np.arange(len(xy)), 2))
+        polys = np.array([shapely.Polygon(p) for p in tp.local], dtype=object)
+        crossing = shapely.intersects(polys[tile], lines)
+        return np.unique(tile[crossing])
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    return x / np.maximum(np.linalg.norm(x, axis=-1, keepdims=True), 1e-300)
+
+
+def _lift(d: np.ndarray, n: np.ndarray, nc: np.ndarray) -> np.ndarray:
+    """Vectors ``d`` in the chart plane lifted along the chart normal ``nc`` into the tangent planes ``n``.
+
+    The inverse of the orthogonal projection from a tangent plane to the chart plane.
+    """
+    return d - (np.einsum("ij,ij->i", d, n) / np.einsum("ij,j->i", n, nc))[:, None] * nc
+
+
+def _polygons(xy: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Shapely polygons from consecutive rings of ``counts`` points each."""
+    first = np.cumsum(counts) - counts
+    closed = np.insert(xy, np.cumsum(counts), xy[first], axis=0)
+    rings = shapely.linearrings(closed, indices=np.repeat(np.arange(len(counts)), counts + 1))
+    return shapely.polygons(rings)
+
+
+def load_surface(path: str | Path, **options) -> SurfaceDomain:
+    """:class:`SurfaceDomain` of a mesh file (OBJ, PLY, OFF, STL, GLB); ``options`` as the class."""
+    return SurfaceDomain(load_mesh(path), name=str(path), **options)
