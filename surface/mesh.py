@@ -1,0 +1,348 @@
+"""Triangle-mesh input and point queries on it (the supporting surface of Hu et al. 2016, section 3).
+
+`load_mesh` reads a mesh file and cleans it; `closest_point`, `interpolate`
+and `smooth_normals` answer the queries the surface domain makes many times
+per iteration (project a moved tile centre back onto the surface, evaluate
+the desired tile size there, find the tangent plane).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from mosaic2d.errors import InputError
+
+from .barriers import boundary_loops, edge_use
+
+FORMATS = ("obj", "ply", "off", "stl", "glb", "gltf")
+
+
+def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
+    """Read and clean a triangle mesh: OBJ, PLY, OFF, STL, GLB or GLTF.
+
+    Cleaning: vertices at the same position are merged (so the UV seams of
+    an OBJ are no boundaries), degenerate (zero-area) and duplicate faces are
+    dropped with one warning, unreferenced vertices are dropped, and every
+    orientable component is given a consistent winding (closed ones facing
+    outward, positive volume).  A GLB/GLTF scene is concatenated into one
+    mesh.  Several components, non-manifold edges and non-orientable
+    surfaces are kept; see `mesh_report`.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    trimesh.Trimesh
+        With ``metadata["dropped_faces"]`` (int) and ``metadata["source"]``.
+
+    Raises
+    ------
+    InputError
+        Missing file or a folder, unknown format, not a mesh (garbage, a point
+        cloud, a truncated file), no faces, non-finite coordinates, zero area.
+    """
+    path = Path(path)
+    source = str(path)
+    if path.is_dir():
+        raise InputError("is a folder, not a mesh file", source)
+    if not path.is_file():
+        raise InputError("no such file", source)
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        raise InputError(f"unknown mesh format '.{suffix}' (use one of: {', '.join(FORMATS)})", source)
+    try:
+        loaded = trimesh.load(source, file_type=suffix, process=False)
+        vertices, faces = _triangles_of(loaded, source)
+    except InputError:
+        raise
+    except Exception as exc:  # trimesh raises many kinds on broken files
+        detail = str(exc).strip().splitlines()[0][:120] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"not a readable {suffix.upper()} mesh ({detail})", source) from None
+    if len(faces) == 0:
+        raise InputError("the mesh has no faces", source)
+    if not np.all(np.isfinite(vertices)):
+        raise InputError("non-finite vertex coordinates (NaN or inf)", source)
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise InputError("a face refers to a vertex that does not exist", source)
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    area = mesh.area_faces
+    if not area.sum() > 0:
+        raise InputError("the mesh has zero total area", source)
+    f = np.sort(mesh.faces, axis=1)
+    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (area > 1e-14 * area.sum())
+    _, first = np.unique(f, axis=0, return_index=True)
+    unique = np.zeros(len(f), dtype=bool)
+    unique[first] = True
+    keep &= unique
+    dropped = int(len(f) - keep.sum())
+    if dropped:
+        warnings.warn(f"{source}: dropped {dropped} degenerate or duplicate face(s)", stacklevel=2)
+        mesh.update_faces(keep)
+    mesh.remove_unreferenced_vertices()
+    mesh = trimesh.Trimesh(mesh.vertices.copy(), _oriented(mesh.vertices, mesh.faces), process=False)
+    mesh.metadata["dropped_faces"] = dropped
+    mesh.metadata["source"] = source
+    return mesh
+
+
+def _triangles_of(loaded, source: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices ``(V, 3)`` and triangles ``(F, 3)`` of whatever trimesh loaded."""
+    if isinstance(loaded, trimesh.Scene):
+        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
+        if not meshes:
+            raise InputError("no triangle mesh in the file (empty, not a mesh, or truncated)", source)
+        loaded = trimesh.util.concatenate(meshes)
+    if isinstance(loaded, trimesh.PointCloud):
+        raise InputError("the mesh has no faces (a point cloud)", source)
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise InputError(f"not a triangle mesh (read a {type(loaded).__name__})", source)
+    vertices = np.asarray(loaded.vertices, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(loaded.faces, dtype=np.int64).reshape(-1, 3)
+    return vertices, faces
+
+
+def _orientation_labels(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Connected-component labels of the doubled face graph, ``(F,)`` twice.
+
+    Node ``(f, s)`` is face ``f`` kept (s=0) or flipped (s=1).  Two faces
+    sharing a manifold edge are linked so that linked nodes are consistently
+    wound.  A component is orientable exactly when no face has both of its
+    nodes in one graph component.
+    """
+    nf = len(faces)
+    directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2)
+    owner = np.repeat(np.arange(nf), 3)
+    key = np.sort(directed, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    manifold = counts[inverse] == 2
+    order = np.argsort(inverse[manifold], kind="stable")
+    idx = np.flatnonzero(manifold)[order].reshape(-1, 2)
+    a, b = owner[idx[:, 0]], owner[idx[:, 1]]
+    same = directed[idx[:, 0], 0] == directed[idx[:, 1], 0]  # same direction: one face must flip
+    u = np.concatenate([2 * a, 2 * a + 1])
+    v = np.concatenate([2 * b + same, 2 * b + 1 - same])
+    graph = coo_matrix((np.ones(len(u)), (u, v)), shape=(2 * nf, 2 * nf))
+    _, label = connected_components(graph, directed=False)
+    return label[0::2], label[1::2]
+
+
+def _oriented(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Faces consistently wound per orientable component, closed ones outward."""
+    kept, flipped = _orientation_labels(faces)
+    orientable = kept != flipped
+    flip = orientable & (kept > flipped)
+    faces = faces.copy()
+    faces[flip] = faces[flip][:, ::-1]
+    comp = np.minimum(kept, flipped)
+    tri = vertices[faces]
+    volume = np.bincount(comp, weights=np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])))
+    inward = orientable & (volume[comp] < 0) & _closed_components(faces, comp)
+    faces[inward] = faces[inward][:, ::-1]
+    return faces
+
+
+def _closed_components(faces: np.ndarray, comp: np.ndarray) -> np.ndarray:
+    """Per face: does its component have no boundary edge? ``(F,) bool``."""
+    edges, count = edge_use(faces)
+    open_vertices = np.unique(edges[count == 1])
+    has_open = np.isin(faces, open_vertices).any(axis=1)
+    open_comp = np.zeros(comp.max() + 1, dtype=bool)
+    open_comp[comp[has_open]] = True
+    return ~open_comp[comp]
+
+
+def mesh_report(mesh: trimesh.Trimesh) -> dict:
+    """Counts describing a loaded mesh.
+
+    Returns
+    -------
+    dict
+        ``vertices``, ``faces``, ``components`` (edge-connected), ``boundary_loops``,
+        ``nonmanifold_edges`` (edges with more than two faces), ``orientable``
+        (bool; over manifold edges), ``area``, ``dropped_faces`` (by `load_mesh`).
+    """
+    faces = np.asarray(mesh.faces)
+    _, count = edge_use(faces)
+    kept, flipped = _orientation_labels(faces)
+    components = len(np.unique(np.minimum(kept, flipped)))
+    return {
+        "vertices": int(len(mesh.vertices)),
+        "faces": int(len(faces)),
+        "components": int(components),
+        "boundary_loops": len(boundary_loops(mesh)),
+        "nonmanifold_edges": int((count > 2).sum()),
+        "orientable": bool(np.all(kept != flipped)),
+        "area": float(mesh.area),
+        "dropped_faces": int(mesh.metadata.get("dropped_faces", 0)),
+    }
+
+
+def cached(mesh: trimesh.Trimesh, key: str, compute):
+    """``compute(mesh)``, stored in the mesh's own cache.
+
+    trimesh's cache (``mesh._cache``) empties itself when the vertices or
+    faces change, so a stale KD-tree or normal field is never returned.
+    """
+    if key not in mesh._cache:  # verifies the data hash first
+        mesh._cache[key] = compute(mesh)
+    return mesh._cache.cache[key]
+
+
+def _face_radius(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    """Face centroids ``(F, 3)`` and the largest centroid-to-corner distance ``(F,)``."""
+    tri = mesh.triangles
+    centroid = tri.mean(axis=1)
+    radius = np.linalg.norm(tri - centroid[:, None], axis=2).max(axis=1)
+    return centroid, radius
+
+
+def closest_point(mesh: trimesh.Trimesh, points, k: int = 12) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest point on the mesh for many query points, exact and vectorised.
+
+    The ``k`` faces with the nearest centroids are tested first.  A query is
+    certified when its best distance ``d`` is at most ``r_k - R`` (``r_k``: the
+    distance to its k-th nearest centroid, ``R``: the largest face radius), since
+    no other face can then be closer.  The remaining queries test every face
+    whose centroid is within ``d + R``.  The result equals
+    `trimesh.proximity.closest_point` up to ties.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    points : (n, 3) float
+    k : int
+        Candidate faces per query in the first pass.
+
+    Returns
+    -------
+    closest : (n, 3) float
+    face : (n,) int
+    bary : (n, 3) float
+        Barycentric coordinates of ``closest`` in ``face`` (non-negative, sum 1).
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    centroid, radius = cached(mesh, "surface_centroid_radius", _face_radius)
+    tree = cached(mesh, "surface_centroid_tree", lambda m: cKDTree(centroid))
+    n = len(points)
+    k = min(k, len(centroid))
+    dist, cand = tree.query(points, k=k)
+    dist, cand = dist.reshape(n, k), cand.reshape(n, k)
+    query = np.repeat(np.arange(n), k)
+    best_d, best_f, best_p = _best_of(mesh, points, query, cand.ravel(), n)
+    unsure = np.flatnonzero(best_d > dist[:, -1] - radius.max())
+    if len(unsure):
+        balls = tree.query_ball_point(points[unsure], best_d[unsure] + radius.max())
+        sizes = np.array([len(b) for b in balls])
+        q = np.repeat(unsure, sizes)
+        f = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])
+        d2, f2, p2 = _best_of(mesh, points, q, f, n)
+        better = d2 < best_d
+        best_d[better], best_f[better], best_p[better] = d2[better], f2[better], p2[better]
+    tri = mesh.triangles[best_f]
+    bary = trimesh.triangles.points_to_barycentric(tri, best_p)
+    bary = np.clip(np.nan_to_num(bary, nan=1.0 / 3.0), 0.0, None)
+    bary /= bary.sum(axis=1, keepdims=True)
+    return best_p, best_f, bary
+
+
+def _best_of(mesh, points, query, faces, n) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per query, the nearest of its (query, face) candidate pairs."""
+    p = trimesh.triangles.closest_point(mesh.triangles[faces], points[query])
+    d = np.linalg.norm(p - points[query], axis=1)
+    order = np.lexsort((d, query))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = query[order][1:] != query[order][:-1]
+    pick = order[first]
+    best_d = np.full(n, np.inf)
+    best_f = np.zeros(n, dtype=np.int64)
+    best_p = np.zeros((n, 3))
+    best_d[query[pick]], best_f[query[pick]], best_p[query[pick]] = d[pick], faces[pick], p[pick]
+    return best_d, best_f, best_p
+
+
+def interpolate(mesh: trimesh.Trimesh, values, face, bary) -> np.ndarray:
+    """Barycentric interpolation of a per-vertex field.
+
+    Parameters
+    ----------
+    values : (V,) or (V, k) float
+    face : (n,) int
+    bary : (n, 3) float
+
+    Returns
+    -------
+    (n,) or (n, k) float
+    """
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape[0] != len(mesh.vertices):
+        raise ValueError(f"values must have one row per vertex ({len(mesh.vertices)}), got {values.shape}")
+    corner = values[np.asarray(mesh.faces)[np.asarray(face, dtype=np.int64)]]  # (n, 3) or (n, 3, k)
+    bary = np.asarray(bary, dtype=np.float64)
+    return np.einsum("ij,ij...->i...", bary, corner)
+
+
+def vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
+    """Area-weighted vertex normals ``(V, 3)`` (unit, or zero where undefined).
+
+    Around a vertex whose faces are not consistently wound (a non-orientable
+    mesh), each face normal is first flipped to agree with the vertex's
+    largest incident face, so normals do not cancel out.
+    """
+    return cached(mesh, "surface_vertex_normals", _vertex_normals)
+
+
+def _vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
+    faces = np.asarray(mesh.faces)
+    weighted = mesh.face_normals * mesh.area_faces[:, None]  # (F, 3)
+    corner_v = faces.ravel()
+    corner_n = np.repeat(weighted, 3, axis=0)
+    if not mesh.is_winding_consistent:
+        area = np.repeat(mesh.area_faces, 3)
+        order = np.lexsort((-area, corner_v))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = corner_v[order][1:] != corner_v[order][:-1]
+        ref = np.zeros((len(mesh.vertices), 3))
+        ref[corner_v[order[first]]] = corner_n[order[first]]
+        sign = np.where(np.einsum("ij,ij->i", corner_n, ref[corner_v]) < 0, -1.0, 1.0)
+        corner_n = corner_n * sign[:, None]
+    normals = np.stack([np.bincount(corner_v, weights=corner_n[:, j], minlength=len(mesh.vertices))
+                        for j in range(3)], axis=1)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+    return normals
+
+
+def smooth_normals(mesh: trimesh.Trimesh, face, bary) -> np.ndarray:
+    """Interpolated area-weighted vertex normals at surface points, ``(n, 3)`` unit.
+
+    Each corner's vertex normal is flipped to agree with the face normal
+    before interpolating (this is a no-op on a consistently wound mesh and
+    makes non-orientable ones work).  Where the interpolated normal nearly
+    vanishes the face normal is used.  The result always has a positive dot
+    product with the face normal.
+    """
+    face = np.asarray(face, dtype=np.int64)
+    bary = np.asarray(bary, dtype=np.float64)
+    fn = mesh.face_normals[face]
+    corner = vertex_normals(mesh)[np.asarray(mesh.faces)[face]]  # (n, 3, 3)
+    sign = np.where(np.einsum("ijk,ik->ij", corner, fn) < 0, -1.0, 1.0)
+    normal = np.einsum("ij,ijk->ik", bary * sign, corner)
+    length = np.linalg.norm(normal, axis=1)
+    weak = length < 1e-6
+    normal[weak] = fn[weak]
+    normal[~weak] /= length[~weak, None]
+    flip = np.einsum("ij,ij->i", normal, fn) < 0
+    normal[flip] = -normal[flip]
+    return normal
