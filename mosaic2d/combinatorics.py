@@ -87,7 +87,7 @@ def _matched_pose(engine, part, region, shape_angle: float, shrink: float):
     """Domain pose of a meta object matched to a hole region of a chart."""
     c2 = _anchor(region)
     scale = shrink * np.sqrt(region.area)
-    center, angle = part.chart.from_chart(c2[None], np.array([shape_angle]))
+    [(center, angle)] = engine.domain.from_charts([part.chart], [c2[None]], [np.array([shape_angle])])
     return center[0], float(angle[0]), scale
 
 
@@ -210,7 +210,7 @@ def fill_holes(engine, state: TileState, matcher, min_area: float = 0.5, opening
                                          samples=engine.params.samples)
             except ValueError:
                 continue
-            center, ang = part.chart.from_chart(c[None], np.array([a]))
+            [(center, ang)] = engine.domain.from_charts([part.chart], [c[None]], [np.array([a])])
             s = min(s, float(engine.desired(TileState(np.array([best]), center, ang, np.array([s])))[0]))
             added.append((best, center[0], float(ang[0]), s))
     if not added:

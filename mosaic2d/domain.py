@@ -39,11 +39,13 @@ class Chart:
         Tiles whose samples take part in the chart's partition (``tiles``
         plus their neighbours).
     to_chart : callable
-        ``(centers (m, d), angles (m,)) -> (centers2d (m, 2), angles2d (m,))``.
-    from_chart : callable
-        Inverse of ``to_chart`` for moved tiles: chart pose back to the domain
-        (Algorithm 2, line 14: project the centroids back, align with the
-        tangent planes).
+        ``(centers (m, d), angles (m,)) -> (centers2d (m, 2), frames (m, 2, 2))``:
+        each tile's centre in the chart and the linear map from the tile's own
+        plane (its meta object's axes) to the chart; a rotation by the tile's
+        angle in the plane, the projection of the tangent axes on a surface.
+    frame : object
+        What the domain's :meth:`Domain.from_charts` needs to map poses of
+        this chart back (``None`` in the plane).
     barrier : (b, 2) float
         Barrier samples (boundaries, features) expressed in the chart.
     region_of : callable
@@ -55,7 +57,7 @@ class Chart:
     tiles: np.ndarray
     support: np.ndarray
     to_chart: object
-    from_chart: object
+    frame: object
     barrier: np.ndarray
     region_of: object
 
@@ -94,6 +96,14 @@ class Domain(Protocol):
         overlapping tiles, and tiles not inside the domain (or crossing a barrier).
         """
 
+    def from_charts(self, charts: list[Chart], centers2d: list, angles2d: list) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Chart poses back to the domain, ``(centers (m, d), angles (m,))`` per chart.
+
+        The inverse of each chart's ``to_chart`` for moved tiles (Algorithm 2,
+        line 14: project the centroids back, align with the tangent planes);
+        all charts at once, since a surface has many.
+        """
+
     def blend(self, centers, angles, new_centers, new_angles, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Poses a fraction ``t (n,)`` of the way from each old pose to its new one, on the domain."""
 
@@ -101,8 +111,9 @@ class Domain(Protocol):
         """Per tile, the :class:`~mosaic2d.layout.PlacedTile` fields of its outline (``polygon``, ...)."""
 
 
-def _identity(centers, angles):
-    return np.asarray(centers, dtype=np.float64), np.asarray(angles, dtype=np.float64)
+def _rotations(centers, angles):
+    c, s = np.cos(angles), np.sin(angles)
+    return np.asarray(centers, dtype=np.float64), np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -161,7 +172,7 @@ class PlaneDomain:
 
     def charts(self, centers, angles, spacing: float) -> list[Chart]:
         every = np.arange(len(centers))
-        return [Chart(every, every, _identity, _identity, self.barrier_samples(spacing), lambda: self.geometry)]
+        return [Chart(every, every, _rotations, None, self.barrier_samples(spacing), lambda: self.geometry)]
 
     def tile_polygons(self, centers, angles, scales, shapes) -> np.ndarray:
         if len(shapes) == 0:
@@ -183,6 +194,9 @@ class PlaneDomain:
     def conflicts(self, polygons) -> tuple[np.ndarray, np.ndarray]:
         polys = np.asarray(polygons, dtype=object)
         return overlapping_pairs(polys), np.flatnonzero(~self.contains(polys))
+
+    def from_charts(self, charts, centers2d, angles2d):
+        return [(np.asarray(c, dtype=np.float64), np.asarray(a, dtype=np.float64)) for c, a in zip(centers2d, angles2d)]
 
     def blend(self, centers, angles, new_centers, new_angles, t):
         return centers + t[:, None] * (new_centers - centers), angles + t * (new_angles - angles)

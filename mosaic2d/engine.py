@@ -96,7 +96,8 @@ class EngineParams:
 class ChartPartition:
     """A chart with its tiles' samples and their chordal axis.
 
-    ``c2``, ``a2``: chart poses of the chart's support tiles; ``local``,
+    ``c2``, ``a2``: chart poses of the chart's support tiles (``frames``:
+    the linear maps from each tile's own plane to the chart); ``local``,
     ``owner``: their boundary samples relative to their centres;
     ``pos``: positions of the chart's own tiles within its support.
     """
@@ -104,6 +105,7 @@ class ChartPartition:
     chart: object
     c2: np.ndarray
     a2: np.ndarray
+    frames: np.ndarray
     local: np.ndarray
     owner: np.ndarray
     axis: object
@@ -161,11 +163,12 @@ class Engine:
         spacing = self.params.barrier_spacing * float(np.median(self.ring_spacing)) * self.base_size
         for chart in self.domain.charts(state.centers, state.angles, spacing):
             support = chart.support
-            c2, a2 = chart.to_chart(state.centers[support], state.angles[support])
-            local, owner = self._samples(state.shape[support], state.scales[support], a2)
+            c2, frames = chart.to_chart(state.centers[support], state.angles[support])
+            a2 = np.arctan2(frames[:, 1, 0], frames[:, 0, 0])
+            local, owner = self._samples(state.shape[support], state.scales[support], frames)
             points = np.vstack([local + c2[owner], chart.barrier])
             labels = np.concatenate([owner, np.full(len(chart.barrier), BARRIER)])
-            yield ChartPartition(chart, c2, a2, local, owner, chordal_axis(points, labels),
+            yield ChartPartition(chart, c2, a2, frames, local, owner, chordal_axis(points, labels),
                                  np.searchsorted(support, chart.tiles))
 
     def step(self, state: TileState, barrier: float) -> TileState:
@@ -180,17 +183,16 @@ class Engine:
         scales = state.scales.copy()
         parts = list(self.partitions(state))
         res = containment.solve(*self._containment_batch(state, parts), rounds=self.params.lp_rounds)
-        first = 0
-        for part in parts:
-            chart, pos = part.chart, part.pos
-            k = slice(first, first + len(pos))
-            first += len(pos)
+        first = np.cumsum([0] + [len(p.pos) for p in parts])
+        moved = [(p.c2[p.pos] + res.translation[a:b], p.a2[p.pos] + res.rotation[a:b])
+                 for p, a, b in zip(parts, first[:-1], first[1:])]
+        back = self.domain.from_charts([p.chart for p in parts], *zip(*moved)) if parts else []
+        for part, (c_new, a_new), a, b in zip(parts, back, first[:-1], first[1:]):
+            tiles = part.chart.tiles
             # Algorithm 2, lines 8-12: cap the scale at the active barrier, keep rotation and translation
-            cap = barrier * desired[chart.tiles] / state.scales[chart.tiles]
-            rel = np.minimum(res.scale[k], cap)
-            c_new, a_new = chart.from_chart(part.c2[pos] + res.translation[k], part.a2[pos] + res.rotation[k])
-            centers[chart.tiles], angles[chart.tiles] = c_new, a_new
-            scales[chart.tiles] = state.scales[chart.tiles] * rel
+            cap = barrier * desired[tiles] / state.scales[tiles]
+            centers[tiles], angles[tiles] = c_new, a_new
+            scales[tiles] = state.scales[tiles] * np.minimum(res.scale[a:b], cap)
         return self._verified(state, TileState(state.shape, centers, angles, scales))
 
     def _containment_batch(self, state: TileState, parts: list[ChartPartition]) -> tuple:
@@ -286,9 +288,13 @@ class Engine:
         return self.relax(state, barriers=self.params.relax_barriers, iterations=self.params.relax_iterations,
                           name=name)
 
-    def _samples(self, shape: np.ndarray, scales: np.ndarray, angles: np.ndarray):
-        """Boundary samples of tiles relative to their centres, and their owners."""
-        return transform_rings([self.rings[k] for k in shape], scales, angles)
+    def _samples(self, shape: np.ndarray, scales: np.ndarray, frames: np.ndarray):
+        """Boundary samples of tiles relative to their centres, mapped by ``frames (m, 2, 2)``, and their owners."""
+        pts, owner = transform_rings([self.rings[k] for k in shape], np.ones(len(shape)), np.zeros(len(shape)))
+        f = frames[owner]
+        k = np.asarray(scales, dtype=np.float64)[owner]
+        return np.c_[k * (f[:, 0, 0] * pts[:, 0] + f[:, 0, 1] * pts[:, 1]),
+                     k * (f[:, 1, 0] * pts[:, 0] + f[:, 1, 1] * pts[:, 1])], owner
 
     def _verified(self, old: TileState, new: TileState, halvings: int = 3) -> TileState:
         """``new`` with every tile that would overlap another or leave the domain pulled back.

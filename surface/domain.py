@@ -101,14 +101,14 @@ class SurfaceDomain:
     chart_angle : float
         Largest angle in degrees between a tile's normal and its chart's normal.
     chart_tiles : int
-        Largest number of tiles optimised in one chart.
+        Typical number of tiles optimised in one chart (``n / chart_tiles`` seeds).
     """
 
     mesh: trimesh.Trimesh
     name: str = "mesh"
     feature_angle: float = 60.0
     adaptive: bool = True
-    chart_angle: float = 25.0
+    chart_angle: float = 40.0
     chart_tiles: int = 96
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
@@ -131,19 +131,25 @@ class SurfaceDomain:
     def locate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Closest surface point, face, barycentric coordinates and smooth unit normal of each point.
 
-        The last few answers are cached: the engine asks for the same centres
-        several times per step.
+        Answers are memoised per point: the engine asks about the same centres
+        many times per step, in different subsets.
         """
-        points = np.ascontiguousarray(points, dtype=np.float64)
-        key = hashlib.sha1(points.tobytes()).hexdigest()
-        hit = self._cache.get(key)
-        if hit is None:
-            p, face, bary = closest_point(self.mesh, points)
-            hit = (p, face, bary, smooth_normals(self.mesh, face, bary))
-            if len(self._cache) > 16:
-                self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = hit
-        return hit
+        points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+        keys = [row.tobytes() for row in points]
+        memo = self._cache.setdefault("points", {})
+        missing = [k for k, key in enumerate(keys) if key not in memo]
+        if missing:
+            if len(memo) > 200_000:
+                memo.clear()
+            p, face, bary = closest_point(self.mesh, points[missing])
+            normal = smooth_normals(self.mesh, face, bary)
+            for k, row in enumerate(missing):
+                memo[keys[row]] = (p[k], face[k], bary[k], normal[k])
+        hits = [memo[key] for key in keys]
+        if not hits:
+            return np.empty((0, 3)), np.empty(0, dtype=int), np.empty((0, 3)), np.empty((0, 3))
+        p, face, bary, normal = (np.array(x) for x in zip(*hits))
+        return p, face, bary, normal
 
     def frames(self, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unit normal and reference tangent frame ``(n, f1, f2)`` at surface points, each ``(m, 3)``."""
@@ -183,25 +189,40 @@ class SurfaceDomain:
         centers = np.asarray(centers, dtype=np.float64)
         normals, u = self.directions(centers, angles)
         tree = cKDTree(centers)
-        size = float(np.sqrt(self.area / max(len(centers), 1)))  # mean tile spacing
-        reach = 3.0 * size * float(self.vertex_size.max() / np.median(self.vertex_size)) ** 0.5
+        # a tile's cell is bounded by tiles about one desired size away: two sizes reach all of them
+        reach = 2.0 * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
         charts = []
-        for group in self._groups(centers, normals, tree, size):
+        for group in self._groups(centers, normals):
             o = centers[group].mean(axis=0)
             nc = _unit(normals[group].sum(axis=0)[None])[0]
             e1 = _unit(np.cross(nc, _AXIS_1 if abs(nc @ _AXIS_1) < 0.9 else _AXIS_2)[None])[0]
             basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
-            r = float(np.linalg.norm(centers[group] - o, axis=1).max()) + reach
-            near = np.array(sorted(set(tree.query_ball_point(o, r)) | set(group.tolist())), dtype=int)
-            facing = self._facing(normals[near] @ nc)
-            support = near[facing | np.isin(near, group)]
+            near = np.unique(np.concatenate([group, *tree.query_ball_point(centers[group], reach[group])]))
+            support = near[self._facing(normals[near] @ nc) | np.isin(near, group)]
+            r = float(np.linalg.norm(centers[support] - o, axis=1).max()) + float(reach[group].max())
             b = barrier[barrier_tree.query_ball_point(o, r)] if barrier_tree is not None else np.empty((0, 3))
             b = b[np.abs((b - o) @ nc) < 0.5 * r]
-            charts.append(Chart(np.sort(group), support, *self._chart_maps(o, nc, basis, support, centers),
-                                (b - o) @ basis.T, self._region_of(o, nc, basis, np.sort(group), centers)))
+            frame = ChartFrame(o, nc, basis, cKDTree((centers[support] - o) @ basis.T), (centers[support] - o) @ nc)
+            charts.append(Chart(np.sort(group), support, self._to_chart(frame), frame, (b - o) @ basis.T,
+                                self._region_of(frame, np.sort(group), centers)))
         return charts
+
+    def from_charts(self, charts, centers2d, angles2d):
+        """Chart poses back onto the surface, all charts at once (:meth:`_unproject`)."""
+        counts = [len(c) for c in centers2d]
+        if sum(counts) == 0:
+            return [(np.empty((0, 3)), np.empty(0)) for _ in charts]
+        c2 = np.vstack([np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in centers2d])
+        a2 = np.concatenate([np.asarray(a, dtype=np.float64) for a in angles2d])
+        chart = np.repeat(np.arange(len(charts)), counts)
+        f = [ch.frame for ch in charts]
+        o, nc, basis = (np.stack([getattr(x, k) for x in f])[chart] for k in ("origin", "normal", "basis"))
+        h = np.concatenate([x.heights[x.tree.query(np.asarray(c).reshape(-1, 2))[1]] for x, c in zip(f, centers2d)])
+        p, angles = self._unproject(o, nc, basis, c2, a2, o + np.einsum("ij,ijk->ik", c2, basis) + h[:, None] * nc)
+        cuts = np.cumsum(counts)[:-1]
+        return list(zip(np.split(p, cuts), np.split(angles, cuts)))
 
     def tile_polygons(self, centers, angles, scales, shapes) -> TangentPolygons:
         centers = np.asarray(centers, dtype=np.float64)
@@ -241,71 +262,89 @@ class SurfaceDomain:
         """Which normals face the same way as a reference (either way on a non-orientable mesh)."""
         return (np.abs(cosine) if not self.orientable else cosine) > np.cos(np.radians(70.0))
 
-    def _groups(self, centers, normals, tree, size) -> list[np.ndarray]:
-        """Tiles grouped by breadth-first growth over neighbours, normal spread <= ``chart_angle``.
+    def _groups(self, centers, normals) -> list[np.ndarray]:
+        """Tiles grouped around chart seeds, each tile within ``chart_angle`` of its group's normal.
 
-        Deterministic: seeds are taken in index order, neighbours by distance.
+        Seeds: ``n / chart_tiles`` tiles by farthest-point sampling (from tile
+        0, so deterministic). A tile joins the nearest seed whose reference
+        normal is close enough to its own, and a tile with none becomes a seed
+        itself. The reference normals start as the seed tiles' and are then
+        replaced by the mean normal of each group, and the tiles reassigned.
         """
         n = len(centers)
-        k = min(9, n)
-        _, nbr = tree.query(centers, k=k)
-        nbr = np.atleast_2d(nbr)
-        cos_max = np.cos(np.radians(self.chart_angle))
-        group_of = np.full(n, -1)
-        groups = []
-        for seed in range(n):
-            if group_of[seed] >= 0:
-                continue
-            members, queue, head = [seed], [seed], 0
-            group_of[seed] = len(groups)
-            ref = normals[seed]
-            while head < len(queue) and len(members) < self.chart_tiles:
-                for j in nbr[queue[head], 1:]:
-                    if group_of[j] < 0 and self._facing(np.array([normals[j] @ ref]))[0] \
-                            and abs(normals[j] @ ref) >= cos_max:
-                        group_of[j] = len(groups)
-                        members.append(j)
-                        queue.append(j)
-                        if len(members) >= self.chart_tiles:
-                            break
-                head += 1
-            groups.append(np.array(members))
-        return groups
+        seeds = [0]
+        dist = np.linalg.norm(centers - centers[0], axis=1)
+        for _ in range(int(np.ceil(n / self.chart_tiles)) - 1):
+            seeds.append(int(np.argmax(dist)))
+            dist = np.minimum(dist, np.linalg.norm(centers - centers[seeds[-1]], axis=1))
+        ref = normals[seeds]
+        for refine in (False, True):
+            while True:
+                group, orphan = self._assign(centers, normals, np.array(seeds), ref)
+                if orphan < 0:
+                    break
+                seeds.append(orphan)
+                ref = np.vstack([ref, normals[orphan]])
+            if not refine:
+                flip = np.where(np.einsum("ij,ij->i", normals, ref[group]) < 0, -1.0, 1.0)
+                mean = np.zeros_like(ref)
+                np.add.at(mean, group, flip[:, None] * normals)
+                ref = np.where((np.linalg.norm(mean, axis=1) > 0)[:, None], _unit(mean), ref)
+        order = np.argsort(group, kind="stable")
+        bounds = np.searchsorted(group[order], np.arange(len(seeds) + 1))
+        return [order[bounds[g]:bounds[g + 1]] for g in range(len(seeds)) if bounds[g + 1] > bounds[g]]
 
-    def _chart_maps(self, o, nc, basis, support, centers):
-        """The chart's projection and its exact inverse on the surface."""
-        c2_support = (centers[support] - o) @ basis.T
-        heights = (centers[support] - o) @ nc
-        support_tree = cKDTree(c2_support)
+    def _assign(self, centers, normals, seeds, ref) -> tuple[np.ndarray, int]:
+        """Each tile's group (nearest of 8 seeds within ``chart_angle``), or the first tile with none."""
+        k = min(8, len(seeds))
+        _, near = cKDTree(centers[seeds]).query(centers, k=k)
+        near = near.reshape(len(centers), k)
+        cos = np.einsum("ij,ikj->ik", normals, ref[near])
+        ok = (np.abs(cos) if not self.orientable else cos) >= np.cos(np.radians(self.chart_angle))
+        fine = ok.any(axis=1)
+        if not fine.all():
+            return near[:, 0], int(np.flatnonzero(~fine)[0])
+        return near[np.arange(len(centers)), np.argmax(ok, axis=1)], -1
+
+    def _to_chart(self, frame: "ChartFrame"):
+        """The chart's map: orthogonal projection of centres, and of each tile's axes (its frame)."""
 
         def to_chart(c, a):
             n, u = self.directions(c, a)
-            u2 = u @ basis.T
-            return (c - o) @ basis.T, np.arctan2(u2[:, 1], u2[:, 0])
+            frames = np.stack([u @ frame.basis.T, np.cross(n, u) @ frame.basis.T], axis=-1)  # columns: u, v projected
+            return (c - frame.origin) @ frame.basis.T, frames
 
-        def from_chart(c2, a2):
-            c2 = np.asarray(c2, dtype=np.float64)
-            _, nearest = support_tree.query(c2)
-            x = o + c2 @ basis + heights[nearest][:, None] * nc
-            for _ in range(6):  # Newton on the height field: find the surface point that projects to c2
-                p, _, _, n = self.locate(x)
-                r = c2 - (p - o) @ basis.T
-                if np.abs(r).max(initial=0.0) < 1e-10 * (1.0 + np.abs(c2).max(initial=0.0)):
-                    break
-                x = p + _lift(r @ basis, n, nc)
-            n = self.frames(p)[0]
-            u2 = np.cos(a2)[:, None] * basis[0] + np.sin(a2)[:, None] * basis[1]
-            return p, self.angles_of(p, _unit(_lift(u2, n, nc)))
+        return to_chart
 
-        return to_chart, from_chart
+    def _unproject(self, o, nc, basis, c2, a2, x):
+        """Surface points whose projections onto their charts are ``c2``, and directions of chart angles ``a2``.
 
-    def _region_of(self, o, nc, basis, tiles, centers):
+        Per point: chart origin ``o (m, 3)``, normal ``nc (m, 3)``, axes
+        ``basis (m, 2, 3)``, and a start ``x (m, 3)`` near the surface. The
+        patch under a chart is a height field (normals within ``chart_angle``),
+        so Newton steps along the tangent plane converge in a few iterations;
+        the direction is lifted from the chart plane into the tangent plane
+        along the chart normal (the inverse of the projection ``to_chart``
+        applied), so a tile that does not move keeps its pose exactly.
+        """
+        scale = 1.0 + np.abs(c2).max(initial=0.0)
+        for _ in range(8):
+            p, _, _, n = self.locate(x)
+            r = c2 - np.einsum("ijk,ik->ij", basis, p - o)
+            if np.abs(r).max(initial=0.0) < 1e-10 * scale:
+                break
+            x = p + _lift(np.einsum("ij,ijk->ik", r, basis), n, nc)
+        n = self.frames(p)[0]
+        u2 = np.cos(a2)[:, None] * basis[:, 0] + np.sin(a2)[:, None] * basis[:, 1]
+        return p, self.angles_of(p, _unit(_lift(u2, n, nc)))
+
+    def _region_of(self, frame: "ChartFrame", tiles, centers):
         """``() ->`` the chart's part of the surface: faces nearest to its tiles, projected."""
 
         def region():
             _, owner = cKDTree(centers).query(self.mesh.triangles_center)
-            mine = np.isin(owner, tiles) & self._facing(self.mesh.face_normals @ nc)
-            tri = (self.mesh.triangles[mine] - o) @ basis.T
+            mine = np.isin(owner, tiles) & self._facing(self.mesh.face_normals @ frame.normal)
+            tri = (self.mesh.triangles[mine] - frame.origin) @ frame.basis.T
             return shapely.union_all(shapely.make_valid(shapely.polygons(tri)))
 
         return region
@@ -363,16 +402,31 @@ class SurfaceDomain:
         return np.unique(tile[crossing])
 
 
+@dataclass(frozen=True)
+class ChartFrame:
+    """A tangent chart: the plane through ``origin`` with unit ``normal`` and axes ``basis (2, 3)``.
+
+    ``tree`` indexes the chart positions of its support tiles and ``heights``
+    their heights above the plane (start values for the inverse map).
+    """
+
+    origin: np.ndarray
+    normal: np.ndarray
+    basis: np.ndarray
+    tree: cKDTree
+    heights: np.ndarray
+
+
 def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.maximum(np.linalg.norm(x, axis=-1, keepdims=True), 1e-300)
 
 
 def _lift(d: np.ndarray, n: np.ndarray, nc: np.ndarray) -> np.ndarray:
-    """Vectors ``d`` in the chart plane lifted along the chart normal ``nc`` into the tangent planes ``n``.
+    """Vectors ``d (m, 3)`` in chart planes lifted along chart normals ``nc (m, 3)`` into tangent planes ``n (m, 3)``.
 
     The inverse of the orthogonal projection from a tangent plane to the chart plane.
     """
-    return d - (np.einsum("ij,ij->i", d, n) / np.einsum("ij,j->i", n, nc))[:, None] * nc
+    return d - (np.einsum("ij,ij->i", d, n) / np.einsum("ij,ij->i", n, nc))[:, None] * nc
 
 
 def _polygons(xy: np.ndarray, counts: np.ndarray) -> np.ndarray:
