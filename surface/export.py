@@ -1,0 +1,87 @@
+"""GLB models of surface mosaics and default tile colours (Hu et al. 2016, section 7: extruded tiles)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from mosaic2d.fileio import write_atomic
+
+from .tilemesh import tile_slabs
+
+BASE_GREY = (160, 160, 160)
+
+# warm and cool stone tones: marble, sandstone, slate, terracotta, jade, ochre...
+STONE_PALETTE = np.array([
+    (222, 214, 200), (196, 160, 120), (120, 128, 138), (176, 96, 72), (112, 150, 128),
+    (200, 168, 88), (150, 120, 150), (92, 112, 150), (230, 190, 170), (150, 160, 100),
+], dtype=np.float64)
+
+
+def tile_colours(shapes, rng=None, palette=None, *, variation: float = 0.08) -> np.ndarray:
+    """One colour per tile: the palette colour of its shape, with a little per-tile variation.
+
+    Parameters
+    ----------
+    shapes : (t,) int
+        Shape (meta-object) index of every tile.
+    rng : int, numpy.random.Generator or None
+    palette : (p, 3) uint8, optional
+        Default `STONE_PALETTE`; shape ``s`` takes colour ``s mod p``.
+    variation : float
+        Relative brightness jitter per tile (uniform in ``1 +- variation``).
+
+    Returns
+    -------
+    (t, 3) uint8
+    """
+    shapes = np.asarray(shapes, dtype=np.int64).ravel()
+    rng = np.random.default_rng(rng)
+    palette = STONE_PALETTE if palette is None else np.asarray(palette, dtype=np.float64).reshape(-1, 3)
+    base = palette[shapes % len(palette)]
+    jitter = 1.0 + rng.uniform(-variation, variation, size=(len(shapes), 1))
+    return np.clip(np.rint(base * jitter), 0, 255).astype(np.uint8)
+
+
+def mosaic_scene(mesh: trimesh.Trimesh, tiles, normals, colours, *, thickness: float | None = None,
+                 lift: float | None = None) -> trimesh.Scene:
+    """The base mesh in grey and every tile as a coloured slab (one mesh, vertex colours)."""
+    colours = np.asarray(colours, dtype=np.uint8).reshape(-1, 3)
+    if len(colours) != len(tiles):
+        raise ValueError(f"{len(tiles)} tiles but {len(colours)} colours")
+    base = trimesh.Trimesh(mesh.vertices.copy(), mesh.faces.copy(), process=False)
+    base.visual = trimesh.visual.ColorVisuals(base, vertex_colors=np.tile([*BASE_GREY, 255], (len(base.vertices), 1)))
+    scene = trimesh.Scene()
+    scene.add_geometry(base, geom_name="surface")
+    triangles, owner = tile_slabs(tiles, normals, thickness=thickness, lift=lift)
+    if len(triangles):
+        slabs = trimesh.Trimesh(triangles.reshape(-1, 3), np.arange(3 * len(triangles)).reshape(-1, 3), process=False)
+        rgba = np.concatenate([colours[np.repeat(owner, 3)], np.full((3 * len(owner), 1), 255, np.uint8)], axis=1)
+        slabs.visual = trimesh.visual.ColorVisuals(slabs, vertex_colors=rgba)
+        scene.add_geometry(slabs, geom_name="tiles")
+    return scene
+
+
+def write_glb(path: str | os.PathLike, mesh: trimesh.Trimesh, tiles, normals, colours, *,
+              thickness: float | None = None, lift: float | None = None) -> Path:
+    """Write the mosaic as a binary glTF (GLB), atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+    mesh : trimesh.Trimesh
+        The base surface (neutral grey).
+    tiles : list of (k, 3) float
+        Planar tile outlines in 3D, counter-clockwise seen from their normals.
+    normals : (t, 3) float or None
+        Tile normals (None: each polygon's plane normal).
+    colours : (t, 3) uint8
+    thickness, lift : float, optional
+        Slab thickness and its gap above the tile plane; default 6% and 1% of
+        the mean tile size.
+    """
+    scene = mosaic_scene(mesh, tiles, normals, colours, thickness=thickness, lift=lift)
+    return write_atomic(path, scene.export(file_type="glb"))
