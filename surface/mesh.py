@@ -208,7 +208,7 @@ def _face_radius(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
     return centroid, radius
 
 
-def closest_point(mesh: trimesh.Trimesh, points, k: int = 12) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def closest_point(mesh: trimesh.Trimesh, points, k: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest point on the mesh for many query points, exact and vectorised.
 
     The ``k`` faces with the nearest centroids are tested first.  A query is
