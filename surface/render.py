@@ -21,6 +21,7 @@ from .tilemesh import tile_slabs
 
 BACKGROUND = (255, 255, 255)
 FOV_DEG = 30.0
+FILL = 0.9  # share of the picture's width or height the object spans
 DEFAULT_VIEW = (35.0, 25.0)  # azimuth, elevation in degrees; y is up
 
 
@@ -58,7 +59,8 @@ def render(mesh: trimesh.Trimesh, tiles, colours, *, size=(1024, 1024), view=Non
     size : (width, height)
     view : (azimuth_deg, elevation_deg), optional
         Camera direction around the y axis; default a 3/4 view.  The camera
-        is fitted to the bounding sphere of the mesh.
+        is placed to see the bounding sphere of the mesh, then the picture is
+        zoomed to the projected bounding box.
     normals : (t, 3) float, optional
         Tile normals (default: each polygon's plane normal).
     thickness, lift : float, optional
@@ -110,8 +112,12 @@ def render(mesh: trimesh.Trimesh, tiles, colours, *, size=(1024, 1024), view=Non
     z = cam[..., 2]
     ok = np.all(z > 1e-6 * radius, axis=1)
     focal = 0.5 * min(w, h) / np.tan(np.radians(FOV_DEG) / 2)
-    screen = np.stack([0.5 * w + focal * cam[..., 0] / z, 0.5 * h - focal * cam[..., 1] / z], axis=-1)
-    image = rasterise(screen[ok], 1.0 / z[ok], corner_rgb[ok], (h, w), BACKGROUND)
+    screen = np.stack([focal * cam[..., 0] / z, -focal * cam[..., 1] / z], axis=-1)[ok]
+    # zoom and centre the picture on the projected bounding box (a crop of the perspective view)
+    lo, hi = screen.reshape(-1, 2).min(axis=0), screen.reshape(-1, 2).max(axis=0)
+    zoom = FILL * min(w / max(hi[0] - lo[0], 1e-12), h / max(hi[1] - lo[1], 1e-12))
+    screen = (screen - 0.5 * (lo + hi)) * zoom + [0.5 * w, 0.5 * h]
+    image = rasterise(screen, 1.0 / z[ok], corner_rgb[ok], (h, w), BACKGROUND)
     image = image.reshape(height, scale, width, scale, 3).mean(axis=(1, 3))
     return np.clip(np.rint(image), 0, 255).astype(np.uint8)
 

@@ -20,6 +20,14 @@ def _write(mesh: trimesh.Trimesh, path) -> str:
     return str(path)
 
 
+def test_gltf_with_its_buffer(tmp_path):
+    files = trimesh.creation.icosphere(2).export(file_type="gltf")
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(data)
+    gltf = next(tmp_path.glob("*.gltf"))
+    assert len(load_mesh(gltf).faces) == 320
+
+
 @pytest.mark.parametrize("suffix", ["obj", "ply", "off", "stl", "glb"])
 def test_every_format_loads_the_same_surface(tmp_path, suffix):
     box = trimesh.creation.box((1.0, 2.0, 3.0))
@@ -155,8 +163,11 @@ def test_closest_point_matches_brute_force_synthetic():
     edge = mesh.edges_unique_length.mean()
     queries = mesh.sample(300, seed=2) + rng.normal(size=(300, 3)) * edge
     _check_closest(mesh, queries)
-    # a mesh with a few huge faces next to tiny ones exercises the certified fallback
-    _check_closest(grid(4), rng.random((200, 3)) * [1, 1, 0.1])
+    # one huge face below a fine grid: the nearest centroids are the grid's, the closest face is
+    # often the big one, so the certified second pass is needed
+    big = trimesh.Trimesh([[-10, -10, 0], [10, -10, 0], [0, 10, 0]], [[0, 1, 2]], process=False)
+    mixed = trimesh.util.concatenate([big, grid(30).apply_translation([-0.5, -0.5, 0.3])])
+    _check_closest(mixed, rng.uniform(-3, 3, (300, 3)) * [1, 1, 0.1])
 
 
 def test_closest_point_matches_brute_force_real(bunny_path):
