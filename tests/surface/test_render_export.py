@@ -109,10 +109,12 @@ def test_glb_round_trip(tmp_path):
     welded.merge_vertices()
     labels = trimesh.graph.connected_component_labels(welded.face_adjacency, node_count=len(welded.faces))
     assert labels.max() + 1 == len(tiles)
+    centres = np.array([t.mean(axis=0) for t in tiles])
     for label in range(len(tiles)):
         rgb = np.unique(face_rgb[labels == label], axis=0)
-        assert len(rgb) == 1  # one colour per slab, and it is one of ours
-        assert (colours == rgb[0]).all(axis=1).any()
+        assert len(rgb) == 1  # one colour per slab...
+        tile = np.argmin(np.linalg.norm(centres - welded.vertices[welded.faces[labels == label]].mean(axis=(0, 1)), axis=1))
+        np.testing.assert_array_equal(rgb[0], colours[tile])  # ...the colour of the tile it was made from
 
 
 def test_tile_colours():

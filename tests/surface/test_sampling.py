@@ -38,12 +38,13 @@ def test_blue_noise_quality_beats_random():
 def test_density_is_followed():
     mesh = grid(30, size=2.0)
     density = np.where(mesh.vertices[:, 0] > 1.0, 4.0, 1.0)
-    points, face, bary = initial_points(mesh, 600, density, rng=3)
+    # many iterations, so the result reflects the relaxation and not the (density-drawn) start
+    points, face, bary = initial_points(mesh, 400, density, rng=3, iterations=100)
     area = mesh.area_faces
     rho = density[mesh.faces].mean(axis=1)
     right = mesh.triangles_center[:, 0] > 1.0
     expected = (area * rho)[right].sum() / (area * rho).sum()
-    assert abs((points[:, 0] > 1.0).mean() - expected) < 0.03
+    assert abs((points[:, 0] > 1.0).mean() - expected) < 0.025  # the sqrt law would give 0.66
     quality = spacing_quality(mesh, points, face, bary, density)
     assert quality["p5"] > 0.6
 
