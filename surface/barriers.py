@@ -10,6 +10,33 @@ import numpy as np
 import trimesh
 
 
+def directed_edges(faces) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every face's three directed edges and the undirected edge each is.
+
+    Parameters
+    ----------
+    faces : (F, 3) int
+
+    Returns
+    -------
+    directed : (3F, 2) int
+        ``(a, b)``, ``(b, c)``, ``(c, a)`` of every face in turn.
+    owner : (3F,) int
+        The face of each directed edge.
+    edge : (3F,) int
+        Index into `unique`.
+    unique : (e, 2) int
+        Sorted vertex pairs, in lexicographic order.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2)
+    owner = np.repeat(np.arange(len(faces)), 3)
+    lo, hi = directed.min(axis=1), directed.max(axis=1)
+    n = int(hi.max()) + 1 if len(hi) else 1
+    keys, edge = np.unique(lo * n + hi, return_inverse=True)  # V^2 < 2^63 for any mesh that fits in memory
+    return directed, owner, edge.ravel(), np.stack([keys // n, keys % n], axis=1)
+
+
 def edge_use(faces) -> tuple[np.ndarray, np.ndarray]:
     """Unique undirected edges of a triangle list and how many faces use each.
 
@@ -23,9 +50,8 @@ def edge_use(faces) -> tuple[np.ndarray, np.ndarray]:
         Sorted vertex pairs, in lexicographic order.
     count : (e,) int
     """
-    faces = np.asarray(faces, dtype=np.int64)
-    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    return np.unique(edges, axis=0, return_counts=True)
+    _, _, edge, unique = directed_edges(faces)
+    return unique, np.bincount(edge, minlength=len(unique))
 
 
 def boundary_edges(mesh: trimesh.Trimesh) -> np.ndarray:
@@ -44,12 +70,8 @@ def feature_edges(mesh: trimesh.Trimesh, angle_deg: float = 60.0) -> np.ndarray:
     than two faces (non-manifold) are features when any pair of their faces
     makes such an angle.
     """
-    faces = np.asarray(mesh.faces, dtype=np.int64)
-    directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2)
-    owner = np.repeat(np.arange(len(faces)), 3)
-    key = np.sort(directed, axis=1)
-    edges, inverse, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    directed, owner, inverse, edges = directed_edges(mesh.faces)
+    count = np.bincount(inverse, minlength=len(edges))
     order = np.argsort(inverse, kind="stable")
     start = np.concatenate([[0], np.cumsum(count)[:-1]])
     normals = mesh.face_normals

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from mosaic2d.errors import InputError
 
-from .barriers import boundary_loops, edge_use
+from .barriers import boundary_loops, directed_edges, edge_use
 
 FORMATS = ("obj", "ply", "off", "stl", "glb", "gltf")
 
@@ -81,10 +81,10 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
         raise InputError("the mesh has zero total area", source)
     f = np.sort(mesh.faces, axis=1)
     keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (area > 1e-14 * area.sum())
-    _, first = np.unique(f, axis=0, return_index=True)
-    unique = np.zeros(len(f), dtype=bool)
-    unique[first] = True
-    keep &= unique
+    order = np.lexsort(f.T[::-1])
+    repeated = np.zeros(len(f), dtype=bool)
+    repeated[order[1:]] = np.all(f[order[1:]] == f[order[:-1]], axis=1)  # a copy of the face before it
+    keep &= ~repeated
     dropped = int(len(f) - keep.sum())
     if dropped:
         warnings.warn(f"{source}: dropped {dropped} degenerate or duplicate face(s)", stacklevel=2)
@@ -121,11 +121,8 @@ def _orientation_labels(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     nodes in one graph component.
     """
     nf = len(faces)
-    directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2)
-    owner = np.repeat(np.arange(nf), 3)
-    key = np.sort(directed, axis=1)
-    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    directed, owner, inverse, unique = directed_edges(faces)
+    counts = np.bincount(inverse, minlength=len(unique))
     manifold = counts[inverse] == 2
     order = np.argsort(inverse[manifold], kind="stable")
     idx = np.flatnonzero(manifold)[order].reshape(-1, 2)
