@@ -14,11 +14,13 @@ we maximise its projection ``a = s cos(theta)`` instead, which coincides
 with ``s`` at ``theta = 0`` and under-rates a rotated optimum by the factor
 ``cos(theta) >= 0.866`` (a second solve turns the objective toward the
 rotation found, recovering ``s`` there). The result is a small linear
-programme per tile; all tiles are solved together by a batched
-interior-point method (:mod:`mosaic2d.lp`), deterministic, agreeing with
-HiGHS to 1e-6 (tested), and, like KNITRO's interior point, ending in the
-middle of the optimal face: a tile that cannot grow is centred among its
-neighbours instead of being pressed into an arbitrary corner. The ``E_i`` sets are updated as the tile moves:
+programme per tile; all tiles are solved in one call of a compiled
+active-set method (:mod:`mosaic2d.lp_active`), deterministic whatever the
+thread count, agreeing with HiGHS to 1e-6 (tested), and, like KNITRO's
+interior point, ending in the analytic centre of the optimal face: a tile
+that cannot grow is centred in its room instead of being pressed into an
+arbitrary corner. The batched interior-point method of :mod:`mosaic2d.lp`
+stays as the reference (``solver="ipm"``). The ``E_i`` sets are updated as the tile moves:
 after a solve the sets are recomputed at the new pose and the LP is solved
 again with the union, until they stop growing (section 5.4: "we need to
 dynamically update E_i during the optimization").
@@ -35,9 +37,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
+from numba import njit, prange
 
 from .lp import batched_lp
+from .lp_active import active_set_lp
 
 #: Largest rotation increment per solve (section 5.4).
 MAX_ROTATION = np.pi / 6
@@ -80,17 +83,45 @@ def nearest_pairs(samples: np.ndarray, owner: np.ndarray, start: np.ndarray, end
     """``E_i`` sets for moved samples: each cell edge with the nearest sample of its tile.
 
     The start, middle and end point of every edge of cell ``i`` are matched
-    to the nearest sample of tile ``i`` (the Voronoi regions they fall in).
-    Same-tile nearest neighbours come from one KD-tree by lifting points to
-    3D with the tile index as a far-apart third coordinate.
+    to the nearest sample of tile ``i`` (the Voronoi regions they fall in),
+    by a compiled scan over that tile's samples (a few dozen), in parallel
+    over edges.
+
+    Returns
+    -------
+    (3K, 2) int
+        ``(sample, edge)`` pairs: the start points' matches, then the
+        middles', then the ends'.
     """
     if len(start) == 0:
         return np.empty((0, 2), dtype=int)
-    lift = 4.0 * (float(np.ptp(np.vstack([samples, start]), axis=0).max()) + 1.0)
-    tree = cKDTree(np.c_[samples, owner * lift])
-    query = np.concatenate([start, 0.5 * (start + end), end])
-    _, idx = tree.query(np.c_[query, np.tile(label, 3) * lift])
-    return np.c_[idx, np.tile(np.arange(len(start)), 3)]
+    order = np.argsort(owner, kind="stable")
+    offsets = np.searchsorted(owner[order], np.arange(int(max(owner.max(), label.max())) + 2))
+    idx = _nearest_own(np.ascontiguousarray(samples[order], dtype=np.float64), offsets,
+                       np.ascontiguousarray(start, dtype=np.float64), np.ascontiguousarray(end, dtype=np.float64),
+                       np.asarray(label, dtype=np.int64))
+    return np.c_[order[idx.T.ravel()], np.tile(np.arange(len(start)), 3)]
+
+
+@njit(parallel=True, cache=True)
+def _nearest_own(samples, offsets, start, end, label):
+    """``(K, 3)`` index (into ``samples``) of the nearest own-tile sample to each edge's start, middle, end."""
+    K = len(start)
+    out = np.empty((K, 3), dtype=np.int64)
+    for e in prange(K):
+        lo, hi = offsets[label[e]], offsets[label[e] + 1]
+        for j in range(3):
+            w = 0.5 * j
+            qx = (1 - w) * start[e, 0] + w * end[e, 0]
+            qy = (1 - w) * start[e, 1] + w * end[e, 1]
+            best, arg = np.inf, lo
+            for i in range(lo, hi):
+                dx, dy = samples[i, 0] - qx, samples[i, 1] - qy
+                d = dx * dx + dy * dy
+                if d < best:
+                    best, arg = d, i
+            out[e, j] = arg
+    return out
 
 
 def _unique_pairs(pairs: np.ndarray, n_edges: int) -> np.ndarray:
@@ -107,7 +138,7 @@ def _signed_distance(points, start, end):
 
 def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.ndarray, end: np.ndarray,
           label: np.ndarray, margin: np.ndarray, pairs: np.ndarray | None = None, max_scale: float = 4.0,
-          rounds: int = 2) -> Containment:
+          rounds: int = 2, solver: str = "active-set") -> Containment:
     """Largest copy of every tile inside its cell (Eq. 1), all tiles batched.
 
     Parameters
@@ -133,6 +164,10 @@ def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.n
         pose, merged in, and the objective turned toward the rotation found
         (maximise ``s cos(theta - theta_prev)``, which is ``s`` itself at the
         previous optimum's angle).
+    solver : {"active-set", "vertex", "ipm"}
+        The LP method: the compiled active-set method centred on the
+        optimal face (default), the same left at a vertex of it, or the
+        batched interior-point reference (:func:`mosaic2d.lp.batched_lp`).
 
     Returns
     -------
@@ -144,7 +179,7 @@ def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.n
         pairs = nearest_pairs(local + centers[owner], owner, start, end, label)
     direction = np.zeros(n)
     for r in range(rounds):
-        x = _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n)
+        x = _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver)
         a, b, t = x[:, 0], x[:, 1], x[:, 2:]
         if r == rounds - 1:
             break
@@ -162,12 +197,12 @@ def _similarity(a, b):
     return np.stack([np.stack([a, -b], -1), np.stack([b, a], -1)], -2)
 
 
-def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n):
+def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver):
     """Solve every tile's LP (Eq. 1 linearised) together; ``(n, 4)`` rows of ``(a, b, t1, t2)``.
 
     Each tile's problem is scaled by its radius ``R`` (translations in units
-    of ``R``) so that all problems are of order one, and padded to a common
-    row count for the batched interior-point solver (:func:`mosaic2d.lp.batched_lp`).
+    of ``R``) so that all problems are of order one; the rows of all tiles
+    go to one call of the solver.
     """
     s_idx, e_idx = pairs[:, 0], pairs[:, 1]
     tile = owner[s_idx]
@@ -198,6 +233,28 @@ def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direc
                       [0, 0, 1, 0], [0, 0, -1, 0], [0, 0, 0, 1], [0, 0, 0, -1]], dtype=float)
     fixed_h = np.array([0, 0, max_scale, 0, max_scale, max_scale, reach, reach, reach, reach], dtype=float)
     cost = np.c_[np.cos(direction), np.sin(direction), np.zeros(n), np.zeros(n)]
+    # the current pose (identity) is feasible: where the active-set walk starts, and the fallback
+    identity = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    if solver == "ipm":
+        x = _solve_ipm(tile, rows, rhs, counts, rank, fixed, fixed_h, cost, identity)
+    elif solver in ("active-set", "vertex"):
+        offsets = np.r_[0, np.cumsum(counts + len(fixed))]
+        G = np.empty((offsets[-1], 4))
+        h = np.empty(offsets[-1])
+        at = offsets[tile] + rank
+        G[at], h[at] = rows, rhs
+        at = (offsets[:-1] + counts)[:, None] + np.arange(len(fixed))
+        G[at], h[at] = fixed, fixed_h
+        x = active_set_lp(G, h, offsets, cost, identity, centre=solver == "active-set")
+    else:
+        raise ValueError(f"unknown LP solver {solver!r}")
+    x[:, 2:] *= radius[:, None]
+    return x
+
+
+def _solve_ipm(tile, rows, rhs, counts, rank, fixed, fixed_h, cost, identity):
+    """The reference interior-point path: padded batches of similar row count (:func:`mosaic2d.lp.batched_lp`)."""
+    n = len(counts)
     x = np.empty((n, 4))
     # tiles in buckets of similar row count, so that padding to a common width wastes little work
     order = np.argsort(counts, kind="stable")
@@ -214,9 +271,7 @@ def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direc
         h[where[tile[mine]], rank[mine]] = rhs[mine]
         G[:, width - len(fixed):] = fixed
         h[:, width - len(fixed):] = fixed_h
-        # the current pose (identity) is feasible: the fallback of a numerical breakdown
-        x[bucket] = batched_lp(G, h, cost[bucket], fallback=np.tile([1.0, 0.0, 0.0, 0.0], (len(bucket), 1)))
-    x[:, 2:] *= radius[:, None]
+        x[bucket] = batched_lp(G, h, cost[bucket], fallback=identity[bucket])
     return x
 
 

@@ -50,6 +50,10 @@ class EngineParams:
         Initial tiles are this fraction of their desired size (section 5.1: 10%).
     lp_rounds : int
         Containment solves per iteration, updating the ``E_i`` sets in between.
+    lp_solver : str
+        The containment LP method (:func:`mosaic2d.containment.solve`):
+        ``active-set`` (compiled, centred on the optimal face), ``vertex``
+        (the same, uncentred) or ``ipm`` (the batched interior-point reference).
     alpha : float
         Algorithm 1's threshold: a combinatorial stage repeats while a round
         raises coverage by at least this much (the paper gives no value).
@@ -82,6 +86,7 @@ class EngineParams:
     barrier_spacing: float = 0.5
     initial_size: float = 0.1
     lp_rounds: int = 2
+    lp_solver: str = "active-set"
     alpha: float = 0.002
     relax_shrink: float = 0.85
     relax_barriers: tuple[float, ...] = (0.9, 0.95, 1.0)
@@ -188,7 +193,8 @@ class Engine:
             near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
             res = containment.solve(part.local[wanted], remap[owner[wanted]], part.c2[pos], axis.start[edge_keep],
                                     axis.end[edge_keep], remap[axis.label[edge_keep]], margin,
-                                    pairs=containment.triangle_pairs(near), rounds=self.params.lp_rounds)
+                                    pairs=containment.triangle_pairs(near), rounds=self.params.lp_rounds,
+                                    solver=self.params.lp_solver)
             # Algorithm 2, lines 8-12: cap the scale at the active barrier, keep rotation and translation
             cap = barrier * desired[chart.tiles] / state.scales[chart.tiles]
             rel = np.minimum(res.scale, cap)
