@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from .containment import largest_inside
@@ -28,21 +29,34 @@ from .placement import TileState, invalid_tiles
 def colour_classes(pairs: np.ndarray, n: int) -> list[np.ndarray]:
     """Split ``0..n-1`` into classes with no two members adjacent (greedy colouring).
 
-    Nodes are coloured in order of decreasing degree, each with the smallest
-    colour none of its neighbours has (Welsh-Powell).
+    Nodes are coloured in order of decreasing degree (ties by index), each
+    with the smallest colour none of its neighbours has (Welsh-Powell).
     """
-    neighbours = [[] for _ in range(n)]
-    for i, j in pairs:
-        neighbours[i].append(j)
-        neighbours[j].append(i)
-    colour = np.full(n, -1)
-    for v in sorted(range(n), key=lambda v: -len(neighbours[v])):
-        used = {colour[u] for u in neighbours[v]}
+    if n == 0:
+        return []
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    colour = _greedy_colour(np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]], n)
+    return [np.flatnonzero(colour == c) for c in range(colour.max() + 1)]
+
+
+@njit(cache=True)
+def _greedy_colour(src, dst, n):
+    order = np.argsort(src, kind="mergesort")
+    src, dst = src[order], dst[order]
+    start = np.searchsorted(src, np.arange(n + 1))
+    degree = start[1:] - start[:-1]
+    colour = np.full(n, -1, dtype=np.int64)
+    used = np.full(n + 1, -1, dtype=np.int64)  # used[c] == v: colour c taken by a neighbour of v
+    for v in np.argsort(-degree, kind="mergesort"):
+        for e in range(start[v], start[v + 1]):
+            c = colour[dst[e]]
+            if c >= 0:
+                used[c] = v
         c = 0
-        while c in used:
+        while used[c] == v:
             c += 1
         colour[v] = c
-    return [np.flatnonzero(colour == c) for c in range(colour.max() + 1)] if n else []
+    return colour
 
 
 def _anchor(region) -> np.ndarray:
@@ -94,6 +108,9 @@ def _matched_pose(engine, part, region, shape_angle: float, shrink: float):
 def assign(matcher, regions, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Best permutation of meta objects ``shapes`` over hole ``regions`` (Hungarian method).
 
+    Each region is scored once against each distinct meta object among
+    ``shapes`` (tiles of one meta object share a score).
+
     Returns
     -------
     cols : (k,) int
@@ -102,42 +119,74 @@ def assign(matcher, regions, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray
     angle : (k,) float
         The matched orientation of that meta object in region ``r``.
     """
-    cost = np.empty((len(regions), len(shapes)))
-    angles = np.empty_like(cost)
+    distinct, which = np.unique(shapes, return_inverse=True)
+    score = np.empty((len(regions), len(distinct)))
+    turn = np.empty_like(score)
     for r, region in enumerate(regions):
-        cost[r], angles[r] = matcher.scores(region, shapes)
+        score[r], turn[r] = matcher.scores(region, distinct)
+    cost, angles = score[:, which], turn[:, which]
     rows, cols = linear_sum_assignment(cost)
     return cols[np.argsort(rows)], angles[rows, cols][np.argsort(rows)]
 
 
-def permute(engine, state: TileState, matcher, shrink: float = 0.5) -> TileState:
+def spatial_blocks(points: np.ndarray, size: int) -> list[np.ndarray]:
+    """Split ``(k, 2)`` points into groups of at most ``size`` neighbours (median splits, k-d tree style).
+
+    Each split halves a group across the wider extent of its points;
+    deterministic. ``size <= 0`` keeps one group.
+    """
+    groups, todo = [], [np.arange(len(points))]
+    while todo:
+        idx = todo.pop()
+        if size <= 0 or len(idx) <= size:
+            groups.append(idx)
+            continue
+        p = points[idx]
+        axis = int(np.argmax(np.ptp(p, axis=0)))
+        order = idx[np.argsort(p[:, axis], kind="stable")]
+        half = len(order) // 2
+        todo.extend([order[half:], order[:half]])
+    return groups
+
+
+def permute(engine, state: TileState, matcher, shrink: float = 0.5, block: int = 64) -> TileState:
     """Tile permutation (Algorithm 3.1): Hungarian assignment within non-adjacent subsets.
 
     For every colour class of the adjacency graph (tiles joined by a
     Delaunay edge are adjacent, section 6.1), the cost of putting tile ``t``'s
     meta object into tile ``r``'s hole region is their shape-matching score
     (section 6.3); the minimum-cost assignment is applied.
+
+    Notes
+    -----
+    Simplification for scale: the paper assigns over a whole class; here a
+    class is split into spatial blocks of at most ``block`` tiles
+    (:func:`spatial_blocks`), each assigned on its own, so a hole is scored
+    only against tiles near it and the cost grows linearly with the tile
+    count (``block=0``: one assignment per class, as in the paper).
     """
     changes = {}
     for part in engine.partitions(state):
         regions = part.axis.hole_regions(len(part.chart.support))
         pos = part.pos
-        local_of = {int(p): k for k, p in enumerate(pos)}
-        adj = part.axis.adjacency()
-        adj = np.array([(local_of[i], local_of[j]) for i, j in adj if i in local_of and j in local_of],
-                       dtype=int).reshape(-1, 2)
+        local_of = np.full(len(part.chart.support), -1)
+        local_of[pos] = np.arange(len(pos))
+        adj = local_of[part.axis.adjacency()].reshape(-1, 2)
+        adj = adj[(adj >= 0).all(axis=1)]
+        empty = shapely.is_empty(regions)
         for cls in colour_classes(adj, len(pos)):
-            tiles = part.chart.tiles[cls]
-            ok = np.array([not regions[pos[k]].is_empty for k in cls])
-            cls, tiles = cls[ok], tiles[ok]
-            if len(cls) < 2:
-                continue
-            shapes = state.shape[tiles]
-            cols, angle = assign(matcher, regions[pos[cls]], shapes)
-            for r, t in enumerate(cols):
-                if shapes[t] != shapes[r]:
-                    center, ang, scale = _matched_pose(engine, part, regions[pos[cls[r]]], angle[r], shrink)
-                    changes[int(tiles[r])] = (shapes[t], center, ang, min(scale, state.scales[tiles[r]]))
+            cls = cls[~empty[pos[cls]]]
+            for group in spatial_blocks(part.c2[pos[cls]], block):
+                group = cls[group]
+                if len(group) < 2:
+                    continue
+                tiles = part.chart.tiles[group]
+                shapes = state.shape[tiles]
+                cols, angle = assign(matcher, regions[pos[group]], shapes)
+                for r, t in enumerate(cols):
+                    if shapes[t] != shapes[r]:
+                        center, ang, scale = _matched_pose(engine, part, regions[pos[group[r]]], angle[r], shrink)
+                        changes[int(tiles[r])] = (shapes[t], center, ang, min(scale, state.scales[tiles[r]]))
     return _place(engine, state, changes)
 
 

@@ -130,12 +130,6 @@ def _unique_pairs(pairs: np.ndarray, n_edges: int) -> np.ndarray:
     return np.c_[key // n_edges, key % n_edges]
 
 
-def _signed_distance(points, start, end):
-    e = end - start
-    n = np.c_[-e[:, 1], e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
-    return np.einsum("ij,ij->i", points - start, n), n
-
-
 def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.ndarray, end: np.ndarray,
           label: np.ndarray, margin: np.ndarray, pairs: np.ndarray | None = None, max_scale: float = 4.0,
           rounds: int = 2, solver: str = "active-set") -> Containment:
@@ -204,47 +198,27 @@ def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direc
     of ``R``) so that all problems are of order one; the rows of all tiles
     go to one call of the solver.
     """
-    s_idx, e_idx = pairs[:, 0], pairs[:, 1]
-    tile = owner[s_idx]
-    p = local[s_idx]
-    c = centers[tile]
-    d_now, nrm = _signed_distance(p + c, start[e_idx], end[e_idx])
-    # an edge whose line is behind the sample faces away from it: not a local constraint
-    keep = d_now >= 0
-    p, c, nrm, tile, d_now = p[keep], c[keep], nrm[keep], tile[keep], d_now[keep]
-    e0 = start[e_idx[keep]]
-    m = np.minimum(margin[tile], d_now)
     radius = np.zeros(n)
     np.maximum.at(radius, owner, np.hypot(local[:, 0], local[:, 1]))
     radius = np.maximum(radius, 1e-12)
-    R = radius[tile]
-    # n . (A p + c + t - e0) >= m with A = [[a, -b], [b, a]], t = R t', divided by R, as G x <= h:
-    rows = -np.stack([nrm[:, 0] * p[:, 0] + nrm[:, 1] * p[:, 1], nrm[:, 1] * p[:, 0] - nrm[:, 0] * p[:, 1],
-                      nrm[:, 0] * R, nrm[:, 1] * R], axis=1) / R[:, None]
-    rhs = (np.einsum("ij,ij->i", nrm, c - e0) - m) / R
-    order = np.argsort(tile, kind="stable")
-    tile, rows, rhs = tile[order], rows[order], rhs[order]
-    counts = np.bincount(tile, minlength=n)
-    rank = np.arange(len(tile)) - np.repeat(np.cumsum(counts) - counts, counts)
     tan = np.tan(MAX_ROTATION)
     reach = 2.0 * max_scale
     # rotation cone |b| <= a tan(pi/6), and bounds 0 <= a <= S, |b| <= S, |t'| <= reach
     fixed = np.array([[-tan, 1, 0, 0], [-tan, -1, 0, 0], [1, 0, 0, 0], [-1, 0, 0, 0], [0, 1, 0, 0], [0, -1, 0, 0],
                       [0, 0, 1, 0], [0, 0, -1, 0], [0, 0, 0, 1], [0, 0, 0, -1]], dtype=float)
     fixed_h = np.array([0, 0, max_scale, 0, max_scale, max_scale, reach, reach, reach, reach], dtype=float)
+    G, h, offsets = _assemble(np.ascontiguousarray(local, dtype=np.float64), np.asarray(owner, dtype=np.int64),
+                              np.ascontiguousarray(centers, dtype=np.float64),
+                              np.ascontiguousarray(start, dtype=np.float64), np.ascontiguousarray(end, dtype=np.float64),
+                              np.ascontiguousarray(pairs[:, 0], dtype=np.int64),
+                              np.ascontiguousarray(pairs[:, 1], dtype=np.int64),
+                              np.asarray(margin, dtype=np.float64), radius, fixed, fixed_h)
     cost = np.c_[np.cos(direction), np.sin(direction), np.zeros(n), np.zeros(n)]
     # the current pose (identity) is feasible: where the active-set walk starts, and the fallback
     identity = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
     if solver == "ipm":
-        x = _solve_ipm(tile, rows, rhs, counts, rank, fixed, fixed_h, cost, identity)
+        x = _solve_ipm(G, h, offsets, cost, identity)
     elif solver in ("active-set", "vertex"):
-        offsets = np.r_[0, np.cumsum(counts + len(fixed))]
-        G = np.empty((offsets[-1], 4))
-        h = np.empty(offsets[-1])
-        at = offsets[tile] + rank
-        G[at], h[at] = rows, rhs
-        at = (offsets[:-1] + counts)[:, None] + np.arange(len(fixed))
-        G[at], h[at] = fixed, fixed_h
         x = active_set_lp(G, h, offsets, cost, identity, centre=solver == "active-set")
     else:
         raise ValueError(f"unknown LP solver {solver!r}")
@@ -252,26 +226,79 @@ def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direc
     return x
 
 
-def _solve_ipm(tile, rows, rhs, counts, rank, fixed, fixed_h, cost, identity):
+@njit(cache=True, error_model="numpy")
+def _assemble(local, owner, centers, start, end, s_idx, e_idx, margin, radius, fixed, fixed_h):
+    """Constraint rows ``G x <= h`` of all tiles, grouped by tile (CSR ``offsets``), the ``fixed`` rows last.
+
+    Pair ``(sample, edge)`` gives ``n . (A p + c + R t' - e0) >= m`` with
+    ``A = [[a, -b], [b, a]]``, divided by the tile radius ``R``; ``m`` is
+    the margin, or the current distance where that is smaller (the current
+    pose stays feasible). An edge whose line is behind the sample faces away
+    from it and gives no constraint.
+    """
+    P, n, F = len(s_idx), len(centers), len(fixed)
+    dist = np.empty(P)
+    nrm = np.empty((P, 2))
+    count = np.zeros(n, dtype=np.int64)
+    for j in range(P):
+        s, e = s_idx[j], e_idx[j]
+        t = owner[s]
+        ex, ey = end[e, 0] - start[e, 0], end[e, 1] - start[e, 1]
+        length = np.sqrt(ex * ex + ey * ey)
+        nx, ny = -ey / length, ex / length
+        d = (local[s, 0] + centers[t, 0] - start[e, 0]) * nx + (local[s, 1] + centers[t, 1] - start[e, 1]) * ny
+        dist[j], nrm[j, 0], nrm[j, 1] = d, nx, ny
+        if d >= 0:
+            count[t] += 1
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    for t in range(n):
+        offsets[t + 1] = offsets[t] + count[t] + F
+    G = np.empty((offsets[n], 4))
+    h = np.empty(offsets[n])
+    cursor = offsets[:n].copy()
+    for j in range(P):
+        if not dist[j] >= 0:
+            continue
+        s, e = s_idx[j], e_idx[j]
+        t = owner[s]
+        R = radius[t]
+        nx, ny = nrm[j, 0], nrm[j, 1]
+        px, py = local[s, 0], local[s, 1]
+        r = cursor[t]
+        cursor[t] += 1
+        G[r, 0] = -(nx * px + ny * py) / R
+        G[r, 1] = -(ny * px - nx * py) / R
+        G[r, 2] = -nx
+        G[r, 3] = -ny
+        h[r] = (nx * (centers[t, 0] - start[e, 0]) + ny * (centers[t, 1] - start[e, 1]) - min(margin[t], dist[j])) / R
+    for t in range(n):
+        for f in range(F):
+            G[cursor[t] + f] = fixed[f]
+            h[cursor[t] + f] = fixed_h[f]
+    return G, h, offsets
+
+
+def _solve_ipm(G, h, offsets, cost, identity):
     """The reference interior-point path: padded batches of similar row count (:func:`mosaic2d.lp.batched_lp`)."""
-    n = len(counts)
+    n = len(cost)
+    counts = np.diff(offsets)
+    tile = np.repeat(np.arange(n), counts)
+    rank = np.arange(len(tile)) - np.repeat(offsets[:-1], counts)
     x = np.empty((n, 4))
     # tiles in buckets of similar row count, so that padding to a common width wastes little work
     order = np.argsort(counts, kind="stable")
     for bucket in np.array_split(order, max(1, min(4, n // 64))):
         if len(bucket) == 0:
             continue
-        width = int(counts[bucket].max(initial=0)) + len(fixed)
-        G = np.zeros((len(bucket), width, 4))
-        h = np.ones((len(bucket), width))
+        width = int(counts[bucket].max(initial=0))
+        Gb = np.zeros((len(bucket), width, 4))
+        hb = np.ones((len(bucket), width))
         where = np.full(n, -1)
         where[bucket] = np.arange(len(bucket))
         mine = where[tile] >= 0
-        G[where[tile[mine]], rank[mine]] = rows[mine]
-        h[where[tile[mine]], rank[mine]] = rhs[mine]
-        G[:, width - len(fixed):] = fixed
-        h[:, width - len(fixed):] = fixed_h
-        x[bucket] = batched_lp(G, h, cost[bucket], fallback=identity[bucket])
+        Gb[where[tile[mine]], rank[mine]] = G[mine]
+        hb[where[tile[mine]], rank[mine]] = h[mine]
+        x[bucket] = batched_lp(Gb, hb, cost[bucket], fallback=identity[bucket])
     return x
 
 

@@ -23,6 +23,7 @@ from .metrics import overlapping_pairs
 from .partition import BARRIER, chordal_axis
 from .placement import TileState, initial_state, tile_count
 from .progress import Progress, ensure
+from .timing import StageTimer
 from .tiles import TileSet
 
 
@@ -73,10 +74,21 @@ class EngineParams:
         about 75.5-76% after two).
     permute_rounds, replace_rounds : int
         Maximal rounds of permutation and of replacement (section 6.2: at most 3 replacements).
+    permute_block : int
+        Permutation assigns within spatial blocks of at most this many tiles
+        of a colour class (0: the whole class, as in the paper; see
+        :func:`mosaic2d.combinatorics.permute`).
     replace_fraction : float
         Fraction of tiles replaced per round, the worst-fitting (section 6.2: 25%).
     hole_area : float
         Holes larger than this fraction of the mean tile area are filled (section 6.2: 50%).
+    control : bool
+        Also run every combinatorial stage's relaxations without its moves
+        (same number of rounds, same rollback rule, from the same start) and
+        record the coverage in ``stats["control_coverage"]``: a stage's own
+        gain is its coverage minus its control's (a shrink-and-regrow alone
+        gains too). Costs the stages' relaxation time again; it never
+        changes the result.
     """
 
     barriers: tuple[float, ...] = (0.3, 0.45, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0)
@@ -94,8 +106,10 @@ class EngineParams:
     relax_cycles: int = 2
     permute_rounds: int = 5
     replace_rounds: int = 3
+    permute_block: int = 64
     replace_fraction: float = 0.25
     hole_area: float = 0.5
+    control: bool = False
 
 
 @dataclass(frozen=True)
@@ -133,6 +147,8 @@ class Engine:
         self.base_size = float(np.sqrt(self.domain.area / self.n))
         self.reverted = 0  # tile moves undone by the exact overlap check
         self.round_gains: dict[str, list[float]] = {}  # coverage gain of every combinatorial round
+        self.control_coverage: dict[str, float] = {}  # the same relaxations without the moves (params.control)
+        self.timer = StageTimer()
 
     def desired(self, state: TileState) -> np.ndarray:
         """Desired linear scale of every tile at its position, ``(n,)``."""
@@ -151,7 +167,8 @@ class Engine:
         for b in barriers:
             done = 0
             for _ in range(iterations):
-                state = self.step(state, b)
+                with self.timer("step"):
+                    state = self.step(state, b)
                 done += 1
                 self.progress.advance(1, barrier=b, coverage=self.coverage(state))
                 if np.all(state.scales >= b * self.desired(state) * (1 - 1e-9)):
@@ -171,8 +188,9 @@ class Engine:
             local, owner = self._samples(state.shape[support], state.scales[support], a2)
             points = np.vstack([local + c2[owner], chart.barrier])
             labels = np.concatenate([owner, np.full(len(chart.barrier), BARRIER)])
-            yield ChartPartition(chart, c2, a2, local, owner, chordal_axis(points, labels),
-                                 np.searchsorted(support, chart.tiles))
+            with self.timer("partition"):
+                axis = chordal_axis(points, labels)
+            yield ChartPartition(chart, c2, a2, local, owner, axis, np.searchsorted(support, chart.tiles))
 
     def step(self, state: TileState, barrier: float) -> TileState:
         """One relaxation iteration: partition, contain, cap at the barrier, map back, verify."""
@@ -191,17 +209,19 @@ class Engine:
             sample_id = np.full(len(axis.points), -1)
             sample_id[np.flatnonzero(wanted)] = np.arange(wanted.sum())
             near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
-            res = containment.solve(part.local[wanted], remap[owner[wanted]], part.c2[pos], axis.start[edge_keep],
-                                    axis.end[edge_keep], remap[axis.label[edge_keep]], margin,
-                                    pairs=containment.triangle_pairs(near), rounds=self.params.lp_rounds,
-                                    solver=self.params.lp_solver)
+            with self.timer("containment"):
+                res = containment.solve(part.local[wanted], remap[owner[wanted]], part.c2[pos], axis.start[edge_keep],
+                                        axis.end[edge_keep], remap[axis.label[edge_keep]], margin,
+                                        pairs=containment.triangle_pairs(near), rounds=self.params.lp_rounds,
+                                        solver=self.params.lp_solver)
             # Algorithm 2, lines 8-12: cap the scale at the active barrier, keep rotation and translation
             cap = barrier * desired[chart.tiles] / state.scales[chart.tiles]
             rel = np.minimum(res.scale, cap)
             c_new, a_new = chart.from_chart(part.c2[pos] + res.translation, part.a2[pos] + res.rotation)
             centers[chart.tiles], angles[chart.tiles] = c_new, a_new
             scales[chart.tiles] = state.scales[chart.tiles] * rel
-        return self._verified(state, TileState(state.shape, centers, angles, scales))
+        with self.timer("verification"):
+            return self._verified(state, TileState(state.shape, centers, angles, scales))
 
     def chart_polygons(self, part: ChartPartition) -> np.ndarray:
         """Outlines of a chart's support tiles in chart coordinates, ``(m,)`` polygons."""
@@ -226,7 +246,8 @@ class Engine:
         if "permute" in stages or "replace" in stages or "fill" in stages:
             self.matcher = ShapeMatcher(self.tiles)
         if "permute" in stages:
-            state = self._until_no_gain(state, lambda s: combinatorics.permute(self, s, self.matcher), p.permute_rounds,
+            state = self._until_no_gain(state, lambda s: combinatorics.permute(self, s, self.matcher, block=p.permute_block),
+                                        p.permute_rounds,
                                         "permute")
             coverage["permute"] = self.coverage(state)
         if "replace" in stages:
@@ -234,8 +255,12 @@ class Engine:
                                         p.replace_rounds, "replace")
             coverage["replace"] = self.coverage(state)
         if "fill" in stages:
-            candidate = combinatorics.fill_holes(self, state, self.matcher, p.hole_area)
+            with self.timer("combinatorics"):
+                candidate = combinatorics.fill_holes(self, state, self.matcher, p.hole_area)
             candidate = self.relax(candidate, barriers=(1.0,), iterations=self.params.relax_iterations, name="fill")
+            if p.control:
+                self._control("fill", state, lambda s, j: self.relax(s, barriers=(1.0,), iterations=p.relax_iterations,
+                                                                     name="fill control"), 1)
             if self.coverage(candidate) > self.coverage(state):
                 state = candidate
             coverage["fill"] = self.coverage(state)
@@ -248,15 +273,37 @@ class Engine:
         (section 4: "otherwise ... we back track to the configuration before").
         """
         gains = self.round_gains.setdefault(name, [])
+        start, ran = state, 0
         for k in range(rounds):
-            candidate = self.shrink_relax(move(state), f"{name} {k + 1}")
+            ran += 1
+            with self.timer("combinatorics"):
+                moved = move(state)
+            candidate = self.shrink_relax(moved, f"{name} {k + 1}")
             gain = self.coverage(candidate) - self.coverage(state)
             gains.append(gain)
             if gain > 0:
                 state = candidate
             if gain < self.params.alpha:
                 break
+        if self.params.control:
+            self._control(name, start, lambda s, j: self.shrink_relax(s, f"{name} control {j + 1}"), ran)
         return state
+
+    def _control(self, name: str, state: TileState, relaxation, rounds: int) -> None:
+        """Coverage of ``rounds`` of ``relaxation`` alone from ``state`` (same rollback rule), timed apart."""
+        main, self.timer = self.timer, StageTimer()
+        reverted, t0 = self.reverted, time.perf_counter()
+        try:
+            for j in range(rounds):
+                candidate = relaxation(state, j)
+                if self.coverage(candidate) > self.coverage(state):
+                    state = candidate
+        finally:
+            self.timer, self.reverted = main, reverted
+            main.seconds["control"] = main.seconds.get("control", 0.0) + time.perf_counter() - t0
+            main.inclusive["control"] = main.seconds["control"]
+            main.calls["control"] = main.calls.get("control", 0) + rounds
+        self.control_coverage[name] = self.coverage(state)
 
     def shrink_relax(self, state: TileState, name: str = "relax") -> TileState:
         """The relaxation after a combinatorial pass: shrink every tile, then Algorithm 2 again."""
@@ -369,6 +416,8 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
         "seconds": time.perf_counter() - t0,
         "reverted_moves": engine.reverted,
         "round_gains": engine.round_gains,
+        "control_coverage": engine.control_coverage,
+        "timing": engine.timer.report(),
         "relative_scale": _quantiles(relative),
         "relative_scale_histogram": np.histogram(relative, bins=10, range=(0.0, 1.0))[0].tolist(),
         "shape_frequency": {tiles[k].name: int(c) for k, c in enumerate(counts) if c},

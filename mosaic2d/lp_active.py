@@ -165,13 +165,15 @@ def _active_set(G, h, c, x, work, nw, nfixed):
             for t in range(k):
                 gp += G[i, t] * p[t]
                 gx += G[i, t] * x[t]
-            if gp > 1e-12 * pn:
+            if gp > 1e-9 * pn:  # a row this far from the working rows' span is independent of them
                 a = max(h[i] - gx, 0.0) / gp
                 if a < alpha:
                     alpha = a
                     enter = i
         if enter < 0:
             return -1
+        if nw == k:  # cannot happen for independent rows; numerical safety
+            return nw
         for t in range(k):
             x[t] += alpha * p[t]
         work[nw] = enter
@@ -306,21 +308,35 @@ def _centre(G, h, c, x, work, nw):
 def _solve_all(G, h, offsets, c, x0, centre):
     n, k = c.shape
     x = x0.copy()
-    status = np.zeros(n, dtype=np.int64)
     for i in prange(n):
         lo, hi = offsets[i], offsets[i + 1]
-        Gi = G[lo:hi]
-        hi_ = h[lo:hi]
+        # unit rows, so that the tolerances are relative; zero rows are inert (or infeasible: caught below)
+        Gi = np.empty((hi - lo, k))
+        hi_ = np.empty(hi - lo)
+        m = 0
+        for r in range(lo, hi):
+            norm = np.sqrt(np.sum(G[r] * G[r]))
+            if norm > 0:
+                Gi[m] = G[r] / norm
+                hi_[m] = h[r] / norm
+                m += 1
+        Gi, hi_ = Gi[:m], hi_[:m]
         work = np.empty(k, dtype=np.int64)
         xi = x0[i].copy()
         nw = _active_set(Gi, hi_, c[i], xi, work, 0, 0)
         if nw < 0:
-            status[i] = 1
             continue
         if centre:
             _centre(Gi, hi_, c[i], xi, work, nw)
-        x[i] = xi
-    return x, status
+        ok = True
+        for r in range(lo, hi):
+            v = np.sum(G[r] * xi) - h[r]
+            if not v <= 1e-7 * (1.0 + abs(h[r])):  # also catches NaN
+                ok = False
+                break
+        if ok:
+            x[i] = xi
+    return x
 
 
 def active_set_lp(G: np.ndarray, h: np.ndarray, offsets: np.ndarray, c: np.ndarray, x0: np.ndarray,
@@ -331,7 +347,7 @@ def active_set_lp(G: np.ndarray, h: np.ndarray, offsets: np.ndarray, c: np.ndarr
     ----------
     G : (R, k) float
         Constraint rows of all problems, problem ``i`` owning rows
-        ``offsets[i]:offsets[i+1]`` (no padding).
+        ``offsets[i]:offsets[i+1]`` (no padding needed; zero rows are ignored).
     h : (R,) float
     offsets : (n + 1,) int
     c : (n, k) float
@@ -345,30 +361,13 @@ def active_set_lp(G: np.ndarray, h: np.ndarray, offsets: np.ndarray, c: np.ndarr
     Returns
     -------
     (n, k) float
-        Optimal points; a problem found unbounded or breaking down
-        numerically returns ``x0``.
+        Optimal points; a problem found unbounded, or whose result breaks
+        down numerically (not finite, or violating a row by more than
+        ``1e-7 (1 + |h|)``), returns ``x0``.
     """
-    G = np.ascontiguousarray(G, dtype=np.float64)
-    h = np.asarray(h, dtype=np.float64)
-    norm = np.linalg.norm(G, axis=1)
-    good = norm > 0
-    # unit rows: the tolerances are then relative; zero rows are dropped (they are inert or infeasible)
-    scale = np.where(good, norm, 1.0)
-    Gn, hn = G / scale[:, None], h / scale
-    if not good.all():
-        keep = np.flatnonzero(good)
-        Gn, hn = Gn[keep], hn[keep]
-        offsets = np.searchsorted(keep, np.asarray(offsets))
-    x, status = _solve_all(Gn, hn, np.asarray(offsets, dtype=np.int64), np.ascontiguousarray(c, dtype=np.float64),
-                           np.ascontiguousarray(x0, dtype=np.float64), bool(centre))
-    owner = np.repeat(np.arange(len(c)), np.diff(offsets))
-    with np.errstate(invalid="ignore"):
-        violation = np.einsum("rk,rk->r", Gn, x[owner]) - hn
-    worst = np.full(len(c), -np.inf)
-    np.maximum.at(worst, owner, np.nan_to_num(violation, nan=np.inf))
-    bad = (status != 0) | ~np.isfinite(x).all(axis=1) | (worst > 1e-7)
-    x[bad] = x0[bad]
-    return x
+    return _solve_all(np.ascontiguousarray(G, dtype=np.float64), np.ascontiguousarray(h, dtype=np.float64),
+                      np.ascontiguousarray(offsets, dtype=np.int64), np.ascontiguousarray(c, dtype=np.float64),
+                      np.ascontiguousarray(x0, dtype=np.float64), bool(centre))
 
 
 def set_threads(count: int) -> None:
