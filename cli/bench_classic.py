@@ -1,8 +1,8 @@
 """``mosaicist bench classic``: Liu et al. 2010 graph-cut mosaics on the paper's image sizes.
 
 The paper (section 7) reports 5, 10 and 9 minutes in C++ for its three images of
-867x691, 940x1233 and 1200x827 pixels; here three pictures of
-/work/shared/data/images are resized to exactly those sizes.
+867x691, 940x1233 and 1200x827 pixels; here three pictures of the shared
+data folder's ``images/`` (``--data``) are resized to exactly those sizes.
 """
 
 from __future__ import annotations
@@ -12,9 +12,8 @@ from pathlib import Path
 import cv2
 
 from .bench import keep_layout, timed
-from .common import say
-
-IMAGES = Path("/work/shared/data/images")
+from .classic import load_rgb
+from .common import add_data_arg, say
 
 #: case -> (file, (width, height), the paper's minutes for that size)
 CASES = {
@@ -25,7 +24,7 @@ CASES = {
 
 
 def add_args(p):
-    p.add_argument("--images", default=str(IMAGES), help="folder with the pictures (default %(default)s)")
+    add_data_arg(p)
     p.add_argument("--cases", nargs="+", choices=sorted(CASES), default=list(CASES), help="cases to run")
     p.add_argument("--tile-size", type=int, default=8, help="tile side in pixels (default %(default)s)")
     p.add_argument("--seed", type=int, default=0)
@@ -37,11 +36,11 @@ def rows(args) -> list[dict]:
     out = []
     for case in args.cases:
         name, (w, h), minutes = CASES[case]
-        path = Path(args.images) / name
+        path = Path(args.data) / "images" / name
         if not path.exists():
             say(f"skip {case}: {path} not found")
             continue
-        img = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        img = load_rgb(str(path))
         img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA if img.shape[1] > w else cv2.INTER_CUBIC)
         layout, median, times = timed(lambda: classic_mosaic(img, tile_size=args.tile_size, seed=args.seed),
                                       args.repeat)

@@ -18,13 +18,14 @@ from mosaic2d.placement import tile_count
 from mosaic2d.tilesets import load_tileset
 
 from .bench import keep_layout, timed
-from .common import resolve
+from .common import add_data_arg, resolve
 from .pack import METHODS as PACK_METHODS
 
 #: Hu et al. 2016 Fig. 13 coverage (percent), upper and lower tile set.
 PAPER = {"hu2016": (84.7, 84.3), "animosaics": (60.9, 68.1), "fritzsche": (59.7, 64.8)}
 
-STARRY = Path(__file__).resolve().parents[2] / "shared" / "data" / "images" / "starry_night.jpg"
+#: The Hausner row's picture, inside ``--data``.
+STARRY = Path("images") / "starry_night.jpg"
 
 
 def add_args(p):
@@ -34,7 +35,8 @@ def add_args(p):
     p.add_argument("--n", type=int, help="tiles per run (default: domain area / mean tile area)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--methods", default="hu2016,animosaics,fritzsche", help="packing methods to compare")
-    p.add_argument("--image", default=str(STARRY), help="image of the Hausner row ('' to skip)")
+    add_data_arg(p)
+    p.add_argument("--image", help=f"image of the Hausner row (default DATA/{STARRY.as_posix()}; '' to skip)")
     p.add_argument("--tile-size", type=int, default=8, help="Hausner tile side in pixels (default %(default)s)")
     p.add_argument("--image-size", default="1200x827",
                    help="resize the Hausner image to WxH first ('' keeps its size; default %(default)s)")
@@ -82,6 +84,8 @@ def rows(args) -> list[dict]:
     domain = load_domain(args.domain)
     specs = [s for s in args.tiles.split(",") if s]
     out = [_pack_row(args, domain, spec, k, m) for k, spec in enumerate(specs) for m in args.methods.split(",")]
+    if args.image is None:
+        args.image = str(Path(args.data) / STARRY)
     if args.image:
         out.append(_hausner_row(args))
     return out

@@ -49,6 +49,16 @@ def add_output_args(parser: argparse.ArgumentParser, main_output: str = "svg") -
     parser.add_argument("--size", type=positive_int, default=1024, help="PNG long side in pixels (default %(default)s)")
 
 
+#: Default ``--data`` folder: the shared data beside the repository, relative to the current folder.
+DEFAULT_DATA = "../shared/data"
+
+
+def add_data_arg(parser: argparse.ArgumentParser) -> None:
+    """``--data``: the folder holding ``images/``, ``meshes/`` and ``clipart/`` (benchmarks)."""
+    parser.add_argument("--data", default=DEFAULT_DATA,
+                        help="shared data folder (default %(default)s, relative to the current folder)")
+
+
 def progress_for(args) -> TqdmProgress:
     return TqdmProgress(disable=getattr(args, "quiet", False))
 
