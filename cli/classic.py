@@ -9,7 +9,8 @@ import cv2
 from mosaic2d.raster import read_image
 from mosaic2d.render import layout_image
 
-from .common import add_output_args, add_run_args, output_targets, positive_int, progress_for, resolve, say, summary, write_outputs
+from .common import (add_output_args, add_run_args, output_targets, positive_float, positive_int, progress_for,
+                     resolve, say, summary, write_outputs)
 
 #: --method -> implementation, all ``f(image (rows, cols, 3) uint8 RGB, *, tile_size, seed, progress) -> Layout``
 #: with the layout in pixel coordinates (x = col, y = row) and every tile coloured.
@@ -23,9 +24,9 @@ def add_args(p):
     p.add_argument("image", help="input picture")
     p.add_argument("--method", choices=sorted(METHODS), default="graphcut", help="method (default %(default)s)")
     p.add_argument("--tile-size", type=positive_int, default=8, help="tile side in pixels (default %(default)s)")
-    p.add_argument("--scale", type=float, default=1.0, help="PNG pixels per input pixel (default %(default)s)")
+    p.add_argument("--scale", type=positive_float, default=1.0, help="PNG pixels per input pixel (default %(default)s)")
     add_run_args(p)
-    add_output_args(p, main_output="png")
+    add_output_args(p, main_output="png", size=False)  # the PNG size is --scale times the picture's
 
 
 def load_rgb(path: str):
@@ -34,8 +35,8 @@ def load_rgb(path: str):
 
 
 def run(args) -> int:
-    image = load_rgb(args.image)
     targets = output_targets(args, default_kind="png")
+    image = load_rgb(args.image)
     method = resolve(METHODS[args.method])
     progress = progress_for(args)
     t0 = time.perf_counter()

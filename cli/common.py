@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import math
 import sys
 from pathlib import Path
 
 from mosaic2d.errors import InputError
-from mosaic2d.layout_io import write_layout
+from mosaic2d.fileio import check_writable, write_all
+from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
 from mosaic2d.progress import TqdmProgress
-from mosaic2d.render import DEFAULT_GROUT, layout_image, layout_svg, parse_color, write_png
-from mosaic2d.fileio import write_atomic
+from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg, parse_color
 
 
 def positive_int(text: str) -> int:
@@ -22,6 +24,30 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    return value
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
     return value
 
 
@@ -39,14 +65,16 @@ def add_run_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
-def add_output_args(parser: argparse.ArgumentParser, main_output: str = "svg") -> None:
-    """``-o``, ``--json``, ``--png``, ``--svg``, ``--grout``, ``--size``."""
+def add_output_args(parser: argparse.ArgumentParser, main_output: str = "svg", size: bool = True) -> None:
+    """``-o``, ``--json``, ``--png``, ``--svg``, ``--grout`` and (if ``size``) ``--size``."""
     parser.add_argument("-o", "--output", help=f"main output file (.svg, .png or .json; default kind {main_output})")
     parser.add_argument("--json", help="also write the layout JSON here")
     parser.add_argument("--png", help="also write a PNG here")
     parser.add_argument("--svg", help="also write an SVG here")
     parser.add_argument("--grout", type=color, default=DEFAULT_GROUT, help="grout colour (default %(default)s)")
-    parser.add_argument("--size", type=positive_int, default=1024, help="PNG long side in pixels (default %(default)s)")
+    if size:
+        parser.add_argument("--size", type=positive_int, default=1024,
+                            help="PNG long side in pixels (default %(default)s)")
 
 
 #: Default ``--data`` folder: the shared data beside the repository, relative to the current folder.
@@ -70,38 +98,64 @@ def resolve(spec: str):
 
 
 def output_targets(args, default_kind: str = "svg") -> dict[str, list[Path]]:
-    """Map output kind (svg/png/json) to the paths asked for; check their folders exist."""
+    """Map output kind (svg/png/json) to the paths asked for, each checked writable before any work."""
     targets: dict[str, list[Path]] = {"svg": [], "png": [], "json": []}
+    given = []
     if args.output:
-        path = Path(args.output)
-        kind = path.suffix.lower().lstrip(".")
+        kind = Path(args.output).suffix.lower().lstrip(".")
         if kind not in targets:
             raise InputError("output must end in .svg, .png or .json", args.output)
-        targets[kind].append(path)
-    for kind in ("json", "png", "svg"):
-        if getattr(args, kind, None):
-            targets[kind].append(Path(getattr(args, kind)))
-    for paths in targets.values():
-        for p in paths:
-            if not p.parent.exists() and str(p.parent):
-                raise InputError("output folder does not exist", str(p))
+        given.append((kind, args.output))
+    given += [(kind, getattr(args, kind)) for kind in ("json", "png", "svg") if getattr(args, kind, None)]
+    seen = set()
+    for kind, text in given:
+        key = Path(text).resolve()
+        if key in seen:
+            raise InputError("given as two outputs", text)
+        seen.add(key)
+        targets[kind].append(check_writable(text))
     return targets
 
 
-def write_outputs(layout, args, targets, png_image=None) -> None:
-    """Validate the layout, then write every requested output atomically.
+def check_output_file(text: str, suffixes: tuple[str, ...]) -> Path:
+    """An output path with one of ``suffixes`` that can be written (checked before any work)."""
+    if Path(text).suffix.lower() not in suffixes:
+        raise InputError(f"output must end in {' or '.join(suffixes)}", text)
+    return check_writable(text)
 
-    Validation comes first so that an invalid layout leaves no output file.
+
+def write_outputs(layout, args, targets, png_image=None) -> None:
+    """Validate the layout, then write every requested output, all or nothing.
+
+    Validation comes first so that an invalid layout leaves no output file;
+    every file is rendered before the first is written, and
+    :func:`~mosaic2d.fileio.write_all` leaves none of them if writing one fails.
     ``png_image`` overrides the default PNG rendering (image mosaics).
     """
     validate(layout)
-    for p in targets["json"]:
-        write_layout(layout, p)
-    for p in targets["svg"]:
-        write_atomic(p, layout_svg(layout, grout=args.grout))
-    for p in targets["png"]:
+    files = [(p, dumps_layout(layout)) for p in targets["json"]]
+    files += [(p, layout_svg(layout, grout=args.grout)) for p in targets["svg"]]
+    if targets["png"]:
         img = png_image if png_image is not None else layout_image(layout, size=args.size, grout=args.grout)
-        write_png(img, p)
+        png = encode_png(img)
+        files += [(p, png) for p in targets["png"]]
+    write_all(files)
+
+
+@contextlib.contextmanager
+def naming(value: str):
+    """Errors about the file ``value`` name it as the user gave it.
+
+    Loaders name some problems by the file's bare name (the name a domain
+    keeps in its layout JSON); on the command line every message names the
+    file the way the option gave it.
+    """
+    try:
+        yield
+    except InputError as exc:
+        if exc.source is not None and exc.source != value and exc.source == Path(value).name:
+            raise exc.with_source(value) from None
+        raise
 
 
 def summary(layout, seconds: float) -> str:

@@ -12,26 +12,44 @@ import time
 from pathlib import Path
 
 from mosaic2d.domain import rectangle
-from mosaic2d.layout_io import write_layout
+from mosaic2d.errors import InputError
+from mosaic2d.fileio import check_writable, write_all
+from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
-from mosaic2d.render import layout_image, write_layout_png, write_layout_svg, write_png
+from mosaic2d.render import encode_png, layout_image, layout_svg
+from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
 
-from .common import progress_for, resolve, say, summary
+from .common import add_run_args, positive_int, progress_for, resolve, say, summary
+
+#: The demo's outputs, written into ``--out`` all or nothing once both runs are done.
+OUTPUTS = ("demo-stones.json", "demo-stones.svg", "demo-stones.png", "demo-classic.json", "demo-classic.png")
 
 
 def add_args(p):
-    p.add_argument("--out", default=".", help="folder for the outputs (default: current folder)")
-    p.add_argument("--n", type=int, default=150, help="tiles in the irregular-tile demo (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--out", default=".", help="folder for the outputs, made if missing (default: current folder)")
+    p.add_argument("--n", type=positive_int, default=150, help="tiles in the irregular-tile demo (default %(default)s)")
+    add_run_args(p)
+
+
+def output_folder(text: str) -> Path:
+    """``--out``: an existing folder where every demo output can be written, or one that can be made."""
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise InputError("is a file, expected a folder", text)
+    if not out.exists():
+        check_writable(out)  # made at the end: its parent must exist and be writable
+    else:
+        for name in OUTPUTS:
+            check_writable(out / name)
+    return out
 
 
 def run(args) -> int:
     from skimage import data
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    check_memory(args.n)
+    out = output_folder(args.out)
     progress = progress_for(args)
 
     side = float(args.n) ** 0.5
@@ -41,10 +59,7 @@ def run(args) -> int:
     seconds = time.perf_counter() - t0
     progress.close()
     validate(layout)
-    write_layout(layout, out / "demo-stones.json")
-    write_layout_svg(layout, out / "demo-stones.svg")
-    write_layout_png(layout, out / "demo-stones.png")
-    say(summary(layout, seconds) + f" -> {out / 'demo-stones.svg'}")
+    lines = [summary(layout, seconds) + f" -> {out / 'demo-stones.svg'}"]
 
     t0 = time.perf_counter()
     classic = resolve("baselines.graphcut:classic_mosaic")(data.astronaut(), tile_size=8, seed=args.seed,
@@ -52,7 +67,11 @@ def run(args) -> int:
     seconds = time.perf_counter() - t0
     progress.close()
     validate(classic)
-    write_layout(classic, out / "demo-classic.json")
-    write_png(layout_image(classic, pixel_scale=1.0), out / "demo-classic.png")
-    say(summary(classic, seconds) + f" -> {out / 'demo-classic.png'}")
+    lines.append(summary(classic, seconds) + f" -> {out / 'demo-classic.png'}")
+    contents = (dumps_layout(layout), layout_svg(layout), encode_png(layout_image(layout)),
+                dumps_layout(classic), encode_png(layout_image(classic, pixel_scale=1.0)))
+    out.mkdir(exist_ok=True)
+    write_all([(out / name, data) for name, data in zip(OUTPUTS, contents)])
+    for line in lines:
+        say(line)
     return 0

@@ -1,8 +1,10 @@
 """Entry point of the ``mosaicist`` command: ``main(argv=None) -> int``.
 
 Each subcommand is a module with ``add_args(parser)`` and ``run(args) -> int``
-(the meshio CLI pattern). Exit codes: 0 success, 2 bad input or usage, 1 an
-internal failure (an invariant violated).
+(the meshio CLI pattern). Exit codes: 0 success, 2 bad input or usage (also a
+file the operating system refuses to read or write), 1 an internal failure
+(an invariant violated, memory exhausted). Errors are one line on stderr;
+``--verbose`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -58,6 +60,17 @@ def main(argv: list[str] | None = None) -> int:
         if args.verbose:
             raise
         print(f"mosaicist: internal error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        if args.verbose:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"mosaicist: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        if args.verbose:
+            raise
+        print("mosaicist: internal error: out of memory", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("mosaicist: interrupted", file=sys.stderr)

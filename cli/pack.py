@@ -3,14 +3,21 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from mosaic2d.domain import load_domain
 from mosaic2d.errors import InputError
 from mosaic2d.placement import tile_count
+from mosaic2d.raster import IMAGE_SUFFIXES
+from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
 
-from .common import (add_output_args, add_run_args, output_targets, positive_int, progress_for, resolve, say,
-                     summary, write_outputs)
+from .common import (add_output_args, add_run_args, naming, output_targets, positive_float, positive_int,
+                     progress_for, resolve, say, summary, write_outputs)
+
+#: Tiles in a mask-image domain when neither --n nor --tile-size is given (its units are pixels, so the
+#: tile-unit default would ask for one tile per pixel); 400 is the size of the paper's planar figures.
+IMAGE_DEFAULT_TILES = 400
 
 #: --method -> implementation, all ``f(domain, tiles, *, n, seed, progress, **options) -> Layout``
 METHODS = {
@@ -24,9 +31,10 @@ def add_args(p):
     p.add_argument("--domain", default="square", help="square, rect:WxH, or a .json/.svg/.wkt/mask-image file")
     p.add_argument("--tiles", default="convex",
                    help="convex, letters, stones[:PHOTO], clipart[:FOLDER], uniform[:SPEC], or a file/folder")
-    p.add_argument("--n", type=positive_int, help="number of tiles (default: domain area / tile-size^2)")
-    p.add_argument("--tile-size", type=float, default=1.0,
-                   help="linear size of a tile in domain units, for the default --n (default %(default)s; "
+    p.add_argument("--n", type=positive_int, help="number of tiles (default: domain area / tile-size^2; "
+                                                  f"{IMAGE_DEFAULT_TILES} in a mask image without --tile-size)")
+    p.add_argument("--tile-size", type=positive_float,
+                   help="linear size of a tile in domain units, for the default --n (default 1; "
                         "e.g. 20 for a mask image in pixels)")
     p.add_argument("--method", choices=sorted(METHODS), default="hu2016", help="packing method (default %(default)s)")
     p.add_argument("--stages", help="hu2016 only: comma-separated prefix of "
@@ -36,10 +44,21 @@ def add_args(p):
     add_output_args(p)
 
 
+def default_count(args, domain) -> int:
+    """``--n``, else the domain's area over the tile area (section 5.1), else 400 tiles in a mask image."""
+    if args.n is None and args.tile_size is None and Path(args.domain).suffix.lower() in IMAGE_SUFFIXES:
+        return IMAGE_DEFAULT_TILES
+    return tile_count(domain, args.n, 1.0 if args.tile_size is None else args.tile_size)
+
+
 def run(args) -> int:
-    domain = load_domain(args.domain)
-    tiles = load_tileset(args.tiles)
     targets = output_targets(args)
+    if args.n is not None:
+        check_memory(args.n)
+    with naming(args.domain):
+        domain = load_domain(args.domain)
+    with naming(args.tiles):
+        tiles = load_tileset(args.tiles)
     options = {}
     if args.iterations:
         options["iterations"] = args.iterations
@@ -50,7 +69,8 @@ def run(args) -> int:
     method = resolve(METHODS[args.method])
     progress = progress_for(args)
     t0 = time.perf_counter()
-    n = tile_count(domain, args.n, args.tile_size)
+    n = default_count(args, domain)
+    check_memory(n)
     layout = method(domain, tiles, n=n, seed=args.seed, progress=progress, **options)
     seconds = time.perf_counter() - t0
     progress.close()

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from mosaic2d.errors import InputError
 from mosaic2d.fileio import write_atomic
-from mosaic2d.render import tileset_sheet, write_png
+from mosaic2d.render import encode_png, tileset_sheet
 from mosaic2d.tilesets import GENERATORS, load_tileset, write_tiles_json
 
-from .common import say
+from .common import check_output_file, naming, say
 
 
 def add_args(p):
@@ -23,14 +20,11 @@ def run(args) -> int:
         for name, (_, help_text) in GENERATORS.items():
             say(f"{name:10s} {help_text}")
         return 0
-    tileset = load_tileset(args.spec)
-    if args.output:
-        out = Path(args.output)
-        if out.suffix.lower() == ".png":
-            write_png(tileset_sheet(tileset), out)
-        elif out.suffix.lower() == ".json":
-            write_atomic(out, write_tiles_json(tileset))
-        else:
-            raise InputError("output must end in .png or .json", args.output)
+    out = check_output_file(args.output, (".png", ".json")) if args.output else None
+    with naming(args.spec):
+        tileset = load_tileset(args.spec)
+    if out is not None:
+        png = out.suffix.lower() == ".png"
+        write_atomic(out, encode_png(tileset_sheet(tileset)) if png else write_tiles_json(tileset))
     say(f"{tileset.name}: {len(tileset)} tiles, up to {max(len(t.vertices) for t in tileset)} vertices each")
     return 0

@@ -18,7 +18,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
-from .errors import GeometryError, InputError
+from .errors import GeometryError, InputError, describe
 from .geometry import polygon_rings, resample_ring, transform_rings
 from .raster import IMAGE_SUFFIXES, mask_to_geometry, read_image, silhouette_mask
 from .sampling import blue_noise
@@ -190,7 +190,7 @@ def polygon_from_json(doc: dict, source: str = "domain") -> Polygon | MultiPolyg
     except (KeyError, TypeError, ValueError) as exc:
         if isinstance(exc, InputError):
             raise
-        raise InputError(f"bad polygon ({exc.__class__.__name__}: {exc})", source) from None
+        raise InputError(f"bad polygon ({describe(exc)})", source) from None
 
 
 def rectangle(width: float = 1.0, height: float = 1.0) -> PlaneDomain:
@@ -236,6 +236,8 @@ def load_domain(spec: str) -> PlaneDomain:
             raise InputError("expected rect:WIDTHxHEIGHT, e.g. rect:2x1", spec) from None
         return rectangle(w, h)
     path = Path(spec)
+    if path.is_dir():
+        raise InputError("is a folder, expected a domain file", spec)
     if not path.is_file():
         raise InputError("no such file, and not square or rect:WxH", spec)
     suffix = path.suffix.lower()

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from .domain import PlaneDomain, polygon_from_json
-from .errors import InputError
-from .fileio import write_atomic
+from .errors import InputError, describe
+from .fileio import require_file, write_atomic
 from .layout import Layout, PlacedTile
 
 FORMAT = "mosaicist.layout/1"
@@ -83,40 +83,104 @@ def write_layout(layout: Layout, path: str | Path) -> Path:
 
 
 def layout_from_dict(doc: dict, source: str = "layout") -> Layout:
-    """Parse a layout document; raise :class:`InputError` on a malformed one."""
+    """Parse a layout document; raise :class:`InputError` on a malformed one.
+
+    Every field is checked: ``tiles`` is a list; each tile has a ``shape``
+    name, a ``polygon`` of at least 3 finite ``[x, y]`` points, a finite
+    positive ``scale``, a finite ``angle``, a finite ``center`` and, if
+    present, a ``color`` of three integers 0-255. The message names the
+    file, the tile and the field. Geometry (overlaps, simplicity, the pose)
+    is not checked here but by :func:`mosaic2d.metrics.check_layout`.
+    """
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(f"not a {FORMAT} document", source)
+    dom = doc.get("domain")
+    if not isinstance(dom, dict):
+        raise InputError("missing or malformed field 'domain'", source)
+    reader = DOMAIN_READERS.get(dom.get("kind"))
+    if reader is None:
+        raise InputError(f"unknown domain kind {dom.get('kind')!r} (known: {', '.join(DOMAIN_READERS)})", source)
+    entries = doc.get("tiles")
+    if not isinstance(entries, list):
+        raise InputError("field 'tiles' must be a list", source)
+    tiles = [_tile(entry, k, source) for k, entry in enumerate(entries)]
+    for key, kind in (("params", dict), ("stats", dict)):
+        if not isinstance(doc.get(key, {}), kind):
+            raise InputError(f"field {key!r} must be an object", source)
     try:
-        dom = doc["domain"]
-        reader = DOMAIN_READERS.get(dom.get("kind"))
-        if reader is None:
-            raise InputError(f"unknown domain kind {dom.get('kind')!r}", source)
-        tiles = [
-            PlacedTile(
-                shape=str(t["shape"]),
-                polygon=np.asarray(t["polygon"], dtype=np.float64),
-                scale=float(t["scale"]),
-                angle=float(t["angle"]),
-                center=np.asarray(t["center"], dtype=np.float64),
-                color=tuple(int(c) for c in t["color"]) if t.get("color") is not None else None,
-            )
-            for t in doc["tiles"]
-        ]
+        domain = reader(dom, source)
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         if isinstance(exc, InputError):
             raise
-        raise InputError(f"malformed layout ({exc.__class__.__name__}: {exc})", source) from None
-    return Layout(reader(dom, source), tiles, method=doc.get("method", "?"), seed=doc.get("seed"),
+        raise InputError(f"malformed domain ({describe(exc)})", source) from None
+    return Layout(domain, tiles, method=str(doc.get("method", "?")), seed=doc.get("seed"),
                   params=doc.get("params", {}), stats=doc.get("stats", {}))
 
 
-def read_layout(path: str | Path) -> Layout:
-    """Read a layout JSON file."""
-    path = Path(path)
+def _tile(entry, k: int, source: str) -> PlacedTile:
+    """One ``tiles`` entry, every field checked (see :func:`layout_from_dict`)."""
+    where = f"{source}: tile {k}"
+    if not isinstance(entry, dict):
+        raise InputError("must be an object", where)
+    for key in ("shape", "polygon", "scale", "angle", "center"):
+        if key not in entry:
+            raise InputError(f"missing field {key!r}", where)
+    if not isinstance(entry["shape"], str):
+        raise InputError("field 'shape' must be a name (string)", where)
+    polygon = _array(entry["polygon"], "polygon", where)
+    if polygon.ndim != 2 or polygon.shape[1] != 2:
+        raise InputError("field 'polygon' must be a list of [x, y] points", where)
+    if len(polygon) < 3:
+        raise InputError(f"polygon has {len(polygon)} points, at least 3 needed", where)
+    center = _array(entry["center"], "center", where)
+    if center.ndim != 1 or len(center) != 2:
+        raise InputError("field 'center' must be one [x, y] point", where)
+    scale = _number(entry["scale"], "scale", where)
+    if not scale > 0:
+        raise InputError(f"field 'scale' must be positive, got {scale:g}", where)
+    color = entry.get("color")
+    if color is not None:
+        if (not isinstance(color, list) or len(color) != 3
+                or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in color)):
+            raise InputError("field 'color' must be three integers 0-255", where)
+        color = tuple(color)
+    return PlacedTile(shape=entry["shape"], polygon=polygon, scale=scale, angle=_number(entry["angle"], "angle", where),
+                      center=center, color=color)
+
+
+def _array(value, key: str, where: str) -> np.ndarray:
+    """A JSON list of numbers as a float array, finite; :class:`InputError` otherwise."""
     try:
-        doc = json.loads(path.read_text())
+        if isinstance(value, (str, bytes, dict)) or value is None:
+            raise TypeError
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"field {key!r} must be a list of numbers", where) from None
+    if not np.isfinite(arr).all():
+        raise InputError(f"field {key!r} has a non-finite value (NaN or infinity)", where)
+    return arr
+
+
+def _number(value, key: str, where: str) -> float:
+    """A finite JSON number; :class:`InputError` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"field {key!r} must be a number", where)
+    if not np.isfinite(value):
+        raise InputError(f"field {key!r} must be finite, got {value}", where)
+    return float(value)
+
+
+def read_layout(path: str | Path) -> Layout:
+    """Read a layout JSON file (errors name the path as given)."""
+    return layout_from_dict(read_json(path), str(path))
+
+
+def read_json(path: str | Path):
+    """The JSON document in a file; :class:`InputError` if missing, a folder, unreadable or not JSON."""
+    path = require_file(path)
+    try:
+        return json.loads(path.read_bytes())
     except OSError as exc:
         raise InputError(f"cannot read ({exc.strerror})", str(path)) from None
-    except ValueError as exc:
-        raise InputError(f"not valid JSON ({exc})", str(path)) from None
-    return layout_from_dict(doc, str(path))
+    except ValueError as exc:  # JSONDecodeError and UnicodeDecodeError
+        raise InputError(f"not valid JSON ({describe(exc)})", str(path)) from None

@@ -1,8 +1,18 @@
-"""Invariant checks and metrics of a layout, recomputed from its geometry."""
+"""Invariant checks and metrics of a layout, recomputed from its geometry.
+
+The invariants every method guarantees: no two tiles overlap, every tile is
+inside the domain, every tile is a simple polygon, and every tile's polygon
+is its meta object placed at its stated pose,
+``polygon = center + scale * R(angle) @ meta`` with a unit-area meta object
+whose centroid is the origin (section 5.4's similarity transform).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
 
 import numpy as np
 import shapely
@@ -13,6 +23,9 @@ from .errors import InvariantError
 #: Overlap areas below this fraction of the mean tile area are floating-point
 #: noise of touching polygons, not overlaps.
 AREA_TOLERANCE = 1e-9
+#: A polygon farther than this (in meta-object units, i.e. relative to the
+#: tile's scale) from its stated pose disagrees with it.
+POSE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -29,26 +42,41 @@ class LayoutCheck:
         Tiles whose polygon is not simple.
     coverage : float
         Sum of tile areas divided by the domain area.
+    mismatched : (s,) int
+        Tiles whose polygon is not their meta object at their stated shape,
+        scale, angle and centre (:func:`pose_mismatches`).
+    duplicates : int
+        How many of the overlapping pairs are two copies of one polygon.
     """
 
     overlaps: np.ndarray
     outside: np.ndarray
     invalid: np.ndarray
     coverage: float
+    mismatched: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=int))
+    duplicates: int = 0
 
     @property
     def ok(self) -> bool:
-        return not (len(self.overlaps) or len(self.outside) or len(self.invalid))
+        return not (len(self.overlaps) or len(self.outside) or len(self.invalid) or len(self.mismatched))
 
-    def describe(self) -> str:
+    def problems(self) -> list[str]:
+        """One phrase per violated invariant (empty when :attr:`ok`)."""
         parts = []
         if len(self.overlaps):
-            parts.append(f"{len(self.overlaps)} overlapping tile pairs (first: {self.overlaps[0].tolist()})")
+            dup = f", {self.duplicates} of them duplicated tiles" if self.duplicates else ""
+            parts.append(f"{len(self.overlaps)} overlapping tile pairs (first: {self.overlaps[0].tolist()}{dup})")
         if len(self.outside):
             parts.append(f"{len(self.outside)} tiles outside the domain (first: {int(self.outside[0])})")
         if len(self.invalid):
             parts.append(f"{len(self.invalid)} self-intersecting tiles (first: {int(self.invalid[0])})")
-        return "; ".join(parts) or "ok"
+        if len(self.mismatched):
+            parts.append(f"{len(self.mismatched)} tiles whose polygon disagrees with their shape, scale, angle "
+                         f"and centre (first: {int(self.mismatched[0])})")
+        return parts
+
+    def describe(self) -> str:
+        return "; ".join(self.problems()) or "ok"
 
 
 def overlapping_pairs(polygons, tol: float | None = None) -> np.ndarray:
@@ -92,12 +120,84 @@ def check_polygons(polygons, domain) -> LayoutCheck:
             spill = shapely.area(shapely.difference(polys[out], geometry))
             inside[out[spill <= tol]] = True
     coverage = float(shapely.area(polys).sum() / domain.area)
-    return LayoutCheck(overlapping_pairs(polys), np.flatnonzero(~inside), np.flatnonzero(~valid), coverage)
+    overlaps = overlapping_pairs(polys)
+    duplicates = int(shapely.equals(polys[overlaps[:, 0]], polys[overlaps[:, 1]]).sum()) if len(overlaps) else 0
+    return LayoutCheck(overlaps, np.flatnonzero(~inside), np.flatnonzero(~valid), coverage, duplicates=duplicates)
 
 
-def check_layout(layout) -> LayoutCheck:
-    """:func:`check_polygons` on a :class:`~mosaic2d.layout.Layout`."""
-    return check_polygons(layout.polygons(), layout.domain)
+def pose_mismatches(tiles: Sequence, reference: Mapping[str, np.ndarray] | None = None,
+                    tol: float = POSE_TOLERANCE) -> np.ndarray:
+    """Tiles whose polygon is not their meta object at their stated pose, ``(s,) int``.
+
+    Each polygon is mapped back to its meta object's frame,
+    ``R(-angle) @ (polygon - center) / scale``, and compared vertex by vertex
+    with ``reference[shape]`` where given, else with the median of every
+    tile of the same shape (so a minority of wrong tiles stands out).
+    Independently of any reference, a tile's area must be ``scale**2`` and
+    its centroid ``center`` (meta objects have unit area, centroid at the
+    origin).
+
+    Parameters
+    ----------
+    tiles : sequence of :class:`~mosaic2d.layout.PlacedTile`
+        With ``(k, 2)`` polygons and ``(2,)`` centres.
+    reference : mapping of str to (k, 2) float, optional
+        Meta-object vertices by shape name (a :class:`~mosaic2d.tiles.TileSet`'s).
+    tol : float
+        Allowed deviation in meta-object units.
+    """
+    bad = np.zeros(len(tiles), dtype=bool)
+    groups: dict[tuple[str, int], list[int]] = defaultdict(list)
+    for i, t in enumerate(tiles):
+        groups[t.shape, len(t.polygon)].append(i)
+    by_shape: dict[str, list[tuple[str, int]]] = defaultdict(list)
+    for key in groups:
+        by_shape[key[0]].append(key)
+    for (shape, count), members in groups.items():
+        idx = np.asarray(members)
+        ring = np.stack([tiles[i].polygon for i in idx])
+        scale = np.array([tiles[i].scale for i in idx])
+        angle = np.array([tiles[i].angle for i in idx])
+        center = np.stack([tiles[i].center for i in idx])
+        c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+        d = ring - center[:, None, :]
+        local = np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1) / scale[:, None, None]
+        x, y = local[..., 0], local[..., 1]
+        xn, yn = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
+        cross = x * yn - xn * y
+        area = 0.5 * cross.sum(axis=1)
+        safe = np.where(np.abs(area) > 0, area, 1.0)
+        cent = np.stack([((x + xn) * cross).sum(axis=1), ((y + yn) * cross).sum(axis=1)], axis=1) / (6 * safe[:, None])
+        wrong = (np.abs(area - 1.0) > tol) | (np.linalg.norm(cent, axis=1) > tol)
+        if reference is not None:
+            ref = reference.get(shape)
+            target = np.asarray(ref, dtype=np.float64) if ref is not None else None
+            if target is None or len(target) != count:
+                wrong[:] = True
+                target = None
+        else:
+            # a shape's tiles with an unusual vertex count disagree with the rest
+            sizes = {k: len(groups[k]) for k in by_shape[shape]}
+            if max(sizes, key=lambda k: (sizes[k], -k[1])) != (shape, count):
+                wrong[:] = True
+            target = np.median(local, axis=0)
+        if target is not None:
+            wrong |= np.abs(local - target).max(axis=(1, 2)) > tol
+        bad[idx[wrong]] = True
+    return np.flatnonzero(bad)
+
+
+def check_layout(layout, reference: Mapping[str, np.ndarray] | None = None) -> LayoutCheck:
+    """:func:`check_polygons` on a :class:`~mosaic2d.layout.Layout`, plus :func:`pose_mismatches`.
+
+    ``reference`` (meta-object vertices by shape name) makes the pose check
+    compare against the tile set itself rather than among a shape's tiles.
+    """
+    report = check_polygons(layout.polygons(), layout.domain)
+    if not layout.tiles:
+        return report
+    mismatched = pose_mismatches(layout.tiles, reference)
+    return dataclasses.replace(report, mismatched=mismatched)
 
 
 def validate(layout) -> LayoutCheck:

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+import tempfile
 from pathlib import Path
 
 import cv2
@@ -10,19 +14,53 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from .errors import InputError
+from .fileio import require_file
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp"}
 
 
 def read_image(path: str | Path, flags: int = cv2.IMREAD_UNCHANGED) -> np.ndarray:
-    """Read an image with OpenCV; raise :class:`InputError` if unreadable."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError("no such file", str(path))
-    img = cv2.imread(str(path), flags)
-    if img is None or img.size == 0:
-        raise InputError("not a readable image", str(path))
+    """Read an image with OpenCV; raise :class:`InputError` if unreadable.
+
+    The decoders' own messages (libpng, libjpeg, OpenCV's log) are caught
+    instead of reaching the terminal; a file whose decoder complained, for
+    example a truncated PNG or JPEG, is refused with the first complaint.
+    """
+    path = require_file(path)
+    with _captured_stderr() as complaints:
+        img = cv2.imread(str(path), flags)
+    said = [line.strip() for line in complaints() if line.strip()]
+    if img is None or img.size == 0 or said:
+        detail = f" ({_short(said[-1])})" if said else ""
+        raise InputError(f"not a readable image{detail}", str(path))
     return img
+
+
+def _short(line: str) -> str:
+    """A decoder message without OpenCV's ``[ERROR:0@0.08] global file.cpp:296 func`` prefix."""
+    if line.startswith("[") and "] " in line:
+        line = line.split("] ", 1)[1]
+        parts = line.split(" ", 3)
+        if len(parts) == 4 and parts[0] == "global":
+            line = parts[3]
+    return line
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Redirect file descriptor 2 (C libraries write there) into a buffer; yield a reader of its lines."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as buf:
+        os.dup2(buf.fileno(), 2)
+        lines: list[str] = []
+        try:
+            yield lambda: lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            buf.seek(0)
+            lines.extend(buf.read().decode("utf-8", "replace").splitlines())
 
 
 def silhouette_mask(img: np.ndarray) -> np.ndarray:

@@ -101,12 +101,17 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
     return img
 
 
-def write_png(img: np.ndarray, path: str | Path) -> Path:
-    """Write an RGB image as PNG atomically."""
+def encode_png(img: np.ndarray) -> bytes:
+    """PNG file content of an RGB image ``(rows, cols, 3) uint8``."""
     ok, buf = cv2.imencode(".png", cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     if not ok:
-        raise OSError(f"PNG encoding failed for {path}")
-    return write_atomic(path, buf.tobytes())
+        raise OSError("PNG encoding failed")
+    return buf.tobytes()
+
+
+def write_png(img: np.ndarray, path: str | Path) -> Path:
+    """Write an RGB image as PNG atomically."""
+    return write_atomic(path, encode_png(img))
 
 
 def write_layout_svg(layout, path: str | Path, grout: str = DEFAULT_GROUT) -> Path:

@@ -8,7 +8,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from .errors import InputError
+from .errors import InputError, describe
 
 #: Points per unit of SVG user length when flattening curves, bounded per subpath.
 _MIN_POINTS, _MAX_POINTS = 16, 400
@@ -43,7 +43,7 @@ def read_svg_polygons(path: str | Path) -> list[tuple[str, shapely.Geometry]]:
     try:
         doc = se.SVG.parse(str(path))
     except Exception as exc:  # svgelements raises assorted parser errors
-        raise InputError(f"cannot parse SVG ({exc.__class__.__name__}: {exc})", str(path)) from None
+        raise InputError(f"cannot parse SVG ({describe(exc)})", str(path)) from None
     out = []
     for k, element in enumerate(doc.elements()):
         if not isinstance(element, se.Shape) or isinstance(element, se.SimpleLine):

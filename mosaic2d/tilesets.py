@@ -15,7 +15,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPoint
 
-from .errors import InputError
+from .errors import InputError, describe
 from .geometry import outer_ring
 from .raster import IMAGE_SUFFIXES, mask_to_geometry, read_image, silhouette_mask
 from .svg_io import read_svg_polygons
@@ -151,7 +151,7 @@ def _json_rings(path: Path) -> list[tuple[str, np.ndarray]]:
         entries = doc["tiles"]
         return [(str(e.get("name", f"tile-{k}")), np.asarray(e["polygon"], dtype=float)) for k, e in enumerate(entries)]
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputError(f"not a {TILES_FORMAT} file ({exc.__class__.__name__}: {exc})", str(path)) from None
+        raise InputError(f"not a {TILES_FORMAT} file ({describe(exc)})", str(path)) from None
 
 
 def _file_rings(path: Path) -> list[tuple[str, np.ndarray]]:
