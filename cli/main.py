@@ -23,6 +23,7 @@ COMMANDS = {
     "check": ("cli.check", "check a layout JSON: overlaps, containment, coverage"),
     "demo": ("cli.demo", "small representative runs on bundled data, outputs in the current folder"),
     "bench": ("cli.bench", "benchmarks that print the comparison tables"),
+    "readme": ("cli.readme_tables", "render the README's benchmark figures from the committed reports"),
 }
 
 
