@@ -111,7 +111,9 @@ def check_document(doc, source: str = "layout", *, tolerance: float = 1e-9,
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(f"not a {FORMAT} document", source)
     domain = doc.get("domain")
-    kind = domain.get("kind") if isinstance(domain, dict) else None
+    if not isinstance(domain, dict):
+        raise InputError("missing or malformed field 'domain'", source)
+    kind = domain.get("kind")
     check = KIND_CHECKS.get(kind)
     if check is None:
         raise InputError(f"unknown domain kind {kind!r} (known: {', '.join(KIND_CHECKS)})", source)

@@ -151,11 +151,12 @@ def _tile(entry, k: int, source: str) -> PlacedTile:
 def _array(value, key: str, where: str) -> np.ndarray:
     """A JSON list of numbers as a float array, finite; :class:`InputError` otherwise."""
     try:
-        if isinstance(value, (str, bytes, dict)) or value is None:
-            raise TypeError
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"field {key!r} must be a list of numbers", where) from None
+        arr = np.asarray(value)
+    except ValueError:  # ragged nesting
+        arr = np.empty(0, dtype=object)
+    if arr.dtype.kind not in "iuf" or arr.ndim == 0:  # strings, booleans, nulls, objects
+        raise InputError(f"field {key!r} must be a list of numbers", where)
+    arr = arr.astype(np.float64)
     if not np.isfinite(arr).all():
         raise InputError(f"field {key!r} has a non-finite value (NaN or infinity)", where)
     return arr
