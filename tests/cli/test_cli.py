@@ -33,18 +33,26 @@ def test_pack_end_to_end_then_independent_check(tmp_path, capsys):
     (["pack", "--domain", "missing.json"], "missing.json: no such file"),
     (["pack", "--tiles", "nope"], "nope: no such file"),
     (["pack", "--n", "0"], "must be > 0"),
-    (["pack", "--stages", "fill"], None),
+    (["pack", "--stages", "replace,relax"], "prefix"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, message):
-    if message is None:  # a stage prefix that is valid: not an error; replace with a wrong one
-        args = ["pack", "--stages", "replace,relax"]
-        message = "prefix"
     out = tmp_path / "x.svg"
     code = main(args + ["-o", str(out), "--quiet"])
     err = capsys.readouterr().err.strip()
     assert code == 2
     assert len(err.splitlines()) == 1 and message in err
     assert not out.exists()
+
+
+def test_stages_fill_runs_the_whole_of_algorithm_1(tmp_path, capsys):
+    js = tmp_path / "f.json"
+    assert main(["pack", "--domain", "rect:4x4", "--tiles", "convex:10", "--n", "16", "--stages", "fill",
+                 "--iterations", "1", "--json", str(js), "--quiet"]) == 0
+    doc = json.loads(js.read_text())
+    assert doc["params"]["stages"] == ["relax", "permute", "replace", "fill"]
+    assert list(doc["stats"]["coverage"]) == ["relax", "permute", "replace", "fill"]
+    assert "> fill " in capsys.readouterr().out
+    assert main(["check", str(js)]) == 0
 
 
 def test_self_intersecting_domain_polygon(tmp_path, capsys):

@@ -1,0 +1,157 @@
+"""Bad input anywhere on the command line: one line on stderr, exit code 2, no output file, no traceback."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from cli.main import main
+
+FAST = ["--domain", "rect:3x3", "--tiles", "convex:5", "--n", "4", "--stages", "relax", "--iterations", "1", "--quiet"]
+
+
+@pytest.fixture
+def files(tmp_path) -> dict[str, Path]:
+    """Inputs: a picture, a truncated PNG and JPEG, a folder named like a file, malformed domain JSON."""
+    img = np.zeros((40, 48, 3), np.uint8)
+    img[:, 24:] = (30, 200, 90)
+    cv2.circle(img, (24, 20), 12, (250, 250, 250), -1)
+    out = {"picture": tmp_path / "pic.png", "truncated_png": tmp_path / "cut.png", "truncated_jpg": tmp_path / "cut.jpg",
+           "folder": tmp_path / "folder.png", "bow": tmp_path / "bow.json", "no_exterior": tmp_path / "noext.json"}
+    cv2.imwrite(str(out["picture"]), img)
+    data = out["picture"].read_bytes()
+    out["truncated_png"].write_bytes(data[:len(data) - 20])
+    ok, jpg = cv2.imencode(".jpg", img)
+    out["truncated_jpg"].write_bytes(jpg.tobytes()[:len(jpg) // 2])
+    out["folder"].mkdir()
+    out["bow"].write_text(json.dumps({"exterior": [[0, 0], [2, 2], [2, 0], [0, 2]]}))
+    out["no_exterior"].write_text(json.dumps({"polygon": {"holes": []}}))
+    return out
+
+
+def unwritable_folder(tmp_path: Path) -> Path:
+    """A folder this process cannot create files in (a read-only folder; /proc/self as root, who ignores modes)."""
+    if os.geteuid() != 0:
+        ro = tmp_path / "readonly"
+        ro.mkdir()
+        ro.chmod(0o555)
+        return ro
+    return Path("/proc/self")
+
+
+def outputs_in(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.suffix in (".svg", ".png", ".json", ".tmp", ".bak"))
+
+
+CASES = {
+    # name: (argv template, expected text in the one line); {t} is the test folder, {picture} etc. the inputs
+    "n-exhausts-memory": (["pack", "--n", "10000000", "-o", "{t}/o.svg"], "10000000 tiles would need about"),
+    "n-negative": (["pack", "--n", "-3", "-o", "{t}/o.svg"], "argument --n: must be > 0, got -3"),
+    "n-not-a-number": (["pack", "--n", "many", "-o", "{t}/o.svg"], "expected an integer, got 'many'"),
+    "tile-size-zero": (["pack", "--tile-size", "0", "-o", "{t}/o.svg"], "argument --tile-size: must be > 0"),
+    "tile-size-nan": (["pack", "--tile-size", "nan", "-o", "{t}/o.svg"], "must be a finite number"),
+    "default-n-absurd": (["pack", "--domain", "rect:1000x1000", "-o", "{t}/o.svg"], "would need 1000000 tiles"),
+    "demo-n-negative": (["demo", "--n", "-4", "--out", "{t}/demo"], "argument --n: must be > 0, got -4"),
+    "demo-n-exhausts-memory": (["demo", "--n", "10000000", "--out", "{t}/demo"], "would need about"),
+    "demo-out-is-a-file": (["demo", "--out", "{bow}"], "is a file, expected a folder"),
+    "demo-out-parent-missing": (["demo", "--out", "{t}/no/demo"], "does not exist"),
+    "classic-size-is-not-an-option": (["classic", "{picture}", "--size", "100", "-o", "{t}/o.png"],
+                                      "unrecognized arguments: --size 100"),
+    "classic-scale-zero": (["classic", "{picture}", "--scale", "0", "-o", "{t}/o.png"], "argument --scale: must be > 0"),
+    "classic-tile-size-zero": (["classic", "{picture}", "--tile-size", "0", "-o", "{t}/o.png"], "must be > 0"),
+    "check-negative-tolerance": (["check", "{bow}", "--tolerance", "-1"], "argument --tolerance: must be >= 0, got -1"),
+    "output-folder-missing": (["pack", *FAST, "-o", "{t}/nodir/o.svg"], "output folder {t}/nodir does not exist"),
+    "json-folder-missing": (["pack", *FAST, "--json", "{t}/nodir/o.json"], "does not exist"),
+    "png-folder-missing": (["pack", *FAST, "--png", "{t}/nodir/o.png"], "does not exist"),
+    "tiles-folder-missing": (["tiles", "convex:3", "-o", "{t}/nodir/x.png"], "output folder {t}/nodir does not exist"),
+    "classic-folder-missing": (["classic", "{picture}", "-o", "{t}/nodir/x.png"], "does not exist"),
+    "output-is-a-folder": (["pack", *FAST, "-o", "{folder}"], "{folder}: is a folder, expected an output file name"),
+    "tiles-output-is-a-folder": (["tiles", "convex:3", "-o", "{folder}"], "is a folder, expected an output file name"),
+    "output-read-only": (["pack", *FAST, "-o", "{ro}/o.svg"], "cannot write in folder {ro}"),
+    "tiles-output-read-only": (["tiles", "convex:3", "-o", "{ro}/x.json"], "cannot write in folder {ro}"),
+    "same-output-twice": (["pack", *FAST, "-o", "{t}/o.json", "--json", "{t}/o.json"], "given as two outputs"),
+    "output-kind-unknown": (["pack", *FAST, "-o", "{t}/o.txt"], "output must end in .svg, .png or .json"),
+    "tiles-output-kind-unknown": (["tiles", "convex:3", "-o", "{t}/o.txt"], "output must end in .png or .json"),
+    "domain-is-a-folder": (["pack", "--domain", "{t}", "-o", "{t}/o.svg"], "{t}: is a folder, expected a domain file"),
+    "image-is-a-folder": (["classic", "{folder}", "-o", "{t}/o.png"], "{folder}: is a folder, expected a file"),
+    "stones-photo-is-a-folder": (["tiles", "stones:{folder}"], "{folder}: is a folder, expected a file"),
+    "domain-full-path-named": (["pack", "--domain", "{bow}", "-o", "{t}/o.svg"], "{bow}: domain polygon is not simple"),
+    "domain-field-missing": (["pack", "--domain", "{no_exterior}", "-o", "{t}/o.svg"],
+                             "{no_exterior}: bad polygon (missing field 'exterior')"),
+    "truncated-png-image": (["classic", "{truncated_png}", "-o", "{t}/o.png"], "{truncated_png}: not a readable image"),
+    "truncated-png-domain": (["pack", "--domain", "{truncated_png}", "-o", "{t}/o.svg"], "not a readable image"),
+    "truncated-jpeg-image": (["classic", "{truncated_jpg}", "-o", "{t}/o.png"], "not a readable image"),
+    "missing-image": (["classic", "{t}/none.png", "-o", "{t}/o.png"], "{t}/none.png: no such file"),
+    "stages-for-a-baseline": (["pack", "--method", "fritzsche", "--stages", "relax", "-o", "{t}/o.svg"],
+                              "--stages: --stages applies to --method hu2016 only"),
+    "unknown-subcommand": (["nonsense"], "invalid choice: 'nonsense'"),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_input_gives_one_line_exit_2_and_no_output(tmp_path, files, capfd, case):
+    argv, expected = CASES[case]
+    names = {"t": str(tmp_path), "ro": str(unwritable_folder(tmp_path)), **{k: str(v) for k, v in files.items()}}
+    argv = [a.format(**names) for a in argv]
+    before = outputs_in(tmp_path)
+    code = main(argv)
+    err = capfd.readouterr().err  # file-descriptor level: also what C libraries (libpng) would print
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert expected.format(**names) in lines[0]
+    assert "Traceback" not in err and "Error:" not in lines[0].replace("error:", "")
+    assert outputs_in(tmp_path) == before
+    assert not (tmp_path / "demo").exists()
+
+
+def test_a_mask_domain_without_tile_size_gets_400_tiles(files):
+    from cli.main import build_parser
+    from cli.pack import IMAGE_DEFAULT_TILES, default_count
+    from mosaic2d.domain import load_domain
+
+    parser = build_parser()
+    mask = str(files["picture"])
+    domain = load_domain(mask)
+    assert domain.area > 500  # pixels: the tile-unit default would be one tile per pixel
+    assert default_count(parser.parse_args(["pack", "--domain", mask]), domain) == IMAGE_DEFAULT_TILES == 400
+    assert default_count(parser.parse_args(["pack", "--domain", mask, "--tile-size", "5"]), domain) == round(
+        domain.area / 25)
+    assert default_count(parser.parse_args(["pack", "--domain", mask, "--n", "7"]), domain) == 7
+    assert default_count(parser.parse_args(["pack", "--domain", "rect:4x5"]), load_domain("rect:4x5")) == 20
+
+
+def test_outputs_are_all_or_nothing(tmp_path, capfd, monkeypatch):
+    """The third of three outputs fails to be written: the first two are not left behind (nor temporaries)."""
+    import mosaic2d.fileio as fileio
+
+    real = os.replace
+    calls = []
+
+    def third_fails(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            raise OSError(28, "No space left on device", str(dst))
+        return real(src, dst)
+
+    old = tmp_path / "o.json"
+    old.write_text("previous run")
+    monkeypatch.setattr(fileio.os, "replace", third_fails)
+    code = main(["pack", *FAST, "--json", str(old), "--svg", str(tmp_path / "o.svg"), "--png", str(tmp_path / "o.png")])
+    err = capfd.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "No space left on device" in err
+    assert len(calls) == 4  # three writes, the third failing, then the restore of o.json's old content
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.json"]
+    assert old.read_text() == "previous run"  # an overwritten output gets its old content back
+
+
+def test_no_output_when_the_image_is_unreadable_even_with_every_output(tmp_path, files, capfd):
+    outs = [tmp_path / "o.png", tmp_path / "o.json", tmp_path / "o.svg"]
+    code = main(["classic", str(files["truncated_png"]), "-o", str(outs[0]), "--json", str(outs[1]), "--svg", str(outs[2])])
+    assert code == 2 and len(capfd.readouterr().err.strip().splitlines()) == 1
+    assert not any(p.exists() for p in outs)
