@@ -1,0 +1,109 @@
+"""Each combinatorial move (section 6) on a configuration where it must gain: strictly better than without it.
+
+The configurations are slots (separate parts of the domain) holding a bar (4:1) and a box (1:1) of
+equal area, so the right answer is known: the box belongs in the square slot, the bar in the long one.
+Every gain is measured against a control, the same shrink-and-regrow relaxation without the move.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shapely.geometry import MultiPolygon, box
+
+from mosaic2d import combinatorics, validate
+from mosaic2d.domain import PlaneDomain
+from mosaic2d.engine import Engine, EngineParams, pack
+from mosaic2d.matching import ShapeMatcher
+from mosaic2d.placement import TileState
+from mosaic2d.tiles import make_tileset
+
+BAR, BOX = 0, 1
+TILES = make_tileset("bar-box", [("bar", np.array([[0, 0], [4, 0], [4, 1], [0, 1]], float)),
+                                 ("box", np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))])
+#: a 4x1 slot and a 2x2 slot (permutation)
+LONG_AND_SQUARE = PlaneDomain(MultiPolygon([box(0, 0, 4, 1), box(0, 3, 2, 5)]))
+#: two 2x2 slots (replacement)
+TWO_SQUARES = PlaneDomain(MultiPolygon([box(0, 0, 2, 2), box(3, 0, 5, 2)]))
+#: three unit slots (hole filling)
+THREE_UNITS = PlaneDomain(MultiPolygon([box(0, 0, 1, 1), box(1.5, 0, 2.5, 1), box(3, 0, 4, 1)]))
+
+
+def state(shapes, centers, scales) -> TileState:
+    n = len(shapes)
+    return TileState(np.asarray(shapes), np.asarray(centers, dtype=float), np.zeros(n), np.asarray(scales, dtype=float))
+
+
+def gain(engine: Engine, start: TileState, moved: TileState) -> float:
+    """Coverage after the move and a shrink-and-regrow, minus the control's (the relaxation alone)."""
+    validate(moved.to_layout(engine.domain, engine.tiles))
+    return engine.coverage(engine.shrink_relax(moved)) - engine.coverage(engine.shrink_relax(start))
+
+
+def test_permutation_makes_the_known_swap_and_gains():
+    start = state([BOX, BAR], [[2, 0.5], [1, 4]], [0.9, 0.9])  # each in the other's slot
+    engine = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams())
+    moved = combinatorics.permute(engine, start, ShapeMatcher(TILES))
+    assert moved.shape.tolist() == [BAR, BOX]
+    assert gain(engine, start, moved) > 0.2
+
+
+def test_replacement_of_a_badly_fitting_shape_gains():
+    start = state([BOX, BAR], [[1, 1], [4, 1]], [1.8, 0.9])  # the bar fits its square slot worst
+    engine = Engine(TWO_SQUARES, TILES, 2, EngineParams())
+    moved = combinatorics.replace(engine, start, ShapeMatcher(TILES), fraction=0.5)
+    assert moved.shape.tolist() == [BOX, BOX]
+    assert gain(engine, start, moved) > 0.2
+
+
+def test_hole_filling_fills_the_hole_made_on_purpose():
+    start = state([BOX, BOX], [[0.5, 0.5], [3.5, 0.5]], [0.9, 0.9])  # the middle slot left empty
+    engine = Engine(THREE_UNITS, TILES, 3, EngineParams())
+    moved = combinatorics.fill_holes(engine, start, ShapeMatcher(TILES), min_area=0.5)
+    assert len(moved) == 3
+    assert 1.5 < moved.centers[2, 0] < 2.5
+    assert gain(engine, start, moved) > 0.2
+
+
+def test_no_move_is_made_where_none_can_gain():
+    right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
+    engine = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams())
+    assert combinatorics.permute(engine, right, ShapeMatcher(TILES)).shape.tolist() == [BAR, BOX]
+    full = state([BOX, BOX, BOX], [[0.5, 0.5], [2, 0.5], [3.5, 0.5]], [0.9, 0.9, 0.9])
+    engine = Engine(THREE_UNITS, TILES, 3, EngineParams())
+    assert len(combinatorics.fill_holes(engine, full, ShapeMatcher(TILES), min_area=0.5)) == 3
+
+
+# Algorithm 1 runs the moves: pack() stage by stage on the same configurations (short phases, one round each).
+QUICK = dict(iterations=3, relax_cycles=0, permute_rounds=1, replace_rounds=1)
+
+def slots(layout) -> dict[str, str]:
+    """Which shape is in which slot of :data:`LONG_AND_SQUARE` (the long one is below y = 1)."""
+    return {("long" if t.center[1] < 2 else "square"): t.shape for t in layout.tiles}
+
+
+def test_algorithm_1_permutes():
+    for seed in range(4):
+        before = pack(LONG_AND_SQUARE, TILES, n=2, seed=seed, stages="relax", **QUICK)
+        if slots(before) == {"long": "box", "square": "bar"}:
+            break
+    else:
+        pytest.fail("no seed of 0-3 starts with the shapes in the wrong slots")
+    after = pack(LONG_AND_SQUARE, TILES, n=2, seed=seed, stages="relax,permute", **QUICK)
+    assert slots(after) == {"long": "bar", "square": "box"}
+    assert after.coverage > before.coverage + 0.2
+
+
+def test_algorithm_1_replaces():
+    before = pack(TWO_SQUARES, TILES, n=2, seed=0, stages="permute", **QUICK)
+    assert sorted(t.shape for t in before.tiles) == ["bar", "box"]  # round robin: one of each
+    after = pack(TWO_SQUARES, TILES, n=2, seed=0, stages="replace", **QUICK)
+    assert [t.shape for t in after.tiles] == ["box", "box"]
+    assert after.coverage > before.coverage + 0.2
+
+
+def test_algorithm_1_fills_holes():
+    before = pack(THREE_UNITS, TILES, n=2, seed=0, stages="replace", **QUICK)
+    after = pack(THREE_UNITS, TILES, n=2, seed=0, stages="fill", **QUICK)
+    assert len(before) == 2 and len(after) == 3
+    assert after.coverage > before.coverage + 0.2
