@@ -93,9 +93,14 @@ def _given(value) -> str:
     return "-" if value is None else str(value)
 
 
+def _from_layouts(reports: Reports, rows: list[dict], get: Callable[[dict], object]) -> str:
+    """The distinct values ``get(layout document)`` takes over the rows' layouts, ``"a, b"`` (``"?"`` if none)."""
+    values = sorted({get(doc) for doc in map(reports.layout, rows) if doc is not None} - {None})
+    return ", ".join(map(str, values)) if values else "?"
+
+
 def _seeds(reports: Reports, rows: list[dict]) -> str:
-    seeds = sorted({doc.get("seed") for doc in map(reports.layout, rows) if doc is not None} - {None})
-    return ", ".join(map(str, seeds)) if seeds else "?"
+    return _from_layouts(reports, rows, lambda doc: doc.get("seed"))
 
 
 def _runs(rows: list[dict], key: str = "runs") -> str:
@@ -197,7 +202,8 @@ def classic_table(reports: Reports) -> str:
         return _missing("classic")
     rows = report.get("rows", [])
     lines = [f"**Liu et al. 2010 graph cuts** (`mosaicist bench classic --repeat {report.get('repeat')}`, "
-             "zero overlaps in every layout, machine shared). The paper needed "
+             f"{_from_layouts(reports, rows, lambda d: (d.get('params') or {}).get('tile_size'))}-pixel tiles, "
+             f"seed {_seeds(reports, rows)}, zero overlaps in every layout). The paper needed "
              f"{', '.join(_fmt(r.get('paper_minutes'), 0) for r in rows)} minutes in C++:", "",
              "| image | size | tiles | coverage | final energy | layers | stitching steps | median s |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
