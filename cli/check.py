@@ -9,6 +9,7 @@ is not, 2 if any file is unreadable; every file is checked either way.
 
 from __future__ import annotations
 
+import surface.layout_kind  # noqa: F401  (registers the surface layout kind)
 from mosaic2d.errors import InputError
 from mosaic2d.layout_check import check_file
 from mosaic2d.tilesets import load_tileset

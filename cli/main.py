@@ -18,6 +18,7 @@ from mosaic2d.errors import InputError, InvariantError
 #: subcommand -> (module, one-line help)
 COMMANDS = {
     "pack": ("cli.pack", "pack irregular tiles into a planar domain"),
+    "surface": ("cli.surface", "pack irregular tiles on a triangle mesh surface"),
     "classic": ("cli.classic", "classic square-tile mosaic of an image"),
     "tiles": ("cli.tiles", "preview or export a tile set"),
     "check": ("cli.check", "check a layout JSON: overlaps, containment, coverage"),

@@ -49,13 +49,16 @@ def layout_to_dict(layout: Layout) -> dict:
     """The JSON document of a layout (coverage recomputed from the polygons)."""
     tiles = []
     for t in layout.tiles:
+        outline = "polygon" if t.normal is None else "polygon3d"  # a surface tile: planar polygon in 3D
         entry = {
             "shape": t.shape,
-            "polygon": np.asarray(t.polygon, dtype=float).tolist(),
+            outline: np.asarray(t.polygon, dtype=float).tolist(),
             "scale": float(t.scale),
             "angle": float(t.angle),
             "center": np.asarray(t.center, dtype=float).tolist(),
         }
+        if t.normal is not None:
+            entry["normal"] = np.asarray(t.normal, dtype=float).tolist()
         if t.color is not None:
             entry["color"] = [int(c) for c in t.color]
         tiles.append(entry)
@@ -86,7 +89,8 @@ def layout_from_dict(doc: dict, source: str = "layout") -> Layout:
     """Parse a layout document; raise :class:`InputError` on a malformed one.
 
     Every field is checked: ``tiles`` is a list; each tile has a ``shape``
-    name, a ``polygon`` of at least 3 finite ``[x, y]`` points, a finite
+    name, a ``polygon`` of at least 3 finite ``[x, y]`` points (on a surface
+    a ``polygon3d`` of ``[x, y, z]`` points and a ``normal``), a finite
     positive ``scale``, a finite ``angle``, a finite ``center`` and, if
     present, a ``color`` of three integers 0-255. The message names the
     file, the tile and the field. Geometry (overlaps, simplicity, the pose)
@@ -122,19 +126,26 @@ def _tile(entry, k: int, source: str) -> PlacedTile:
     where = f"{source}: tile {k}"
     if not isinstance(entry, dict):
         raise InputError("must be an object", where)
-    for key in ("shape", "polygon", "scale", "angle", "center"):
+    surface = "polygon3d" in entry  # a tile on a surface: a planar polygon in 3D with its normal
+    outline, dim = ("polygon3d", 3) if surface else ("polygon", 2)
+    for key in ("shape", outline, "scale", "angle", "center") + (("normal",) if surface else ()):
         if key not in entry:
             raise InputError(f"missing field {key!r}", where)
     if not isinstance(entry["shape"], str):
         raise InputError("field 'shape' must be a name (string)", where)
-    polygon = _array(entry["polygon"], "polygon", where)
-    if polygon.ndim != 2 or polygon.shape[1] != 2:
-        raise InputError("field 'polygon' must be a list of [x, y] points", where)
+    polygon = _array(entry[outline], outline, where)
+    if polygon.ndim != 2 or polygon.shape[1] != dim:
+        raise InputError(f"field {outline!r} must be a list of {'[x, y, z]' if surface else '[x, y]'} points", where)
     if len(polygon) < 3:
         raise InputError(f"polygon has {len(polygon)} points, at least 3 needed", where)
     center = _array(entry["center"], "center", where)
-    if center.ndim != 1 or len(center) != 2:
-        raise InputError("field 'center' must be one [x, y] point", where)
+    if center.ndim != 1 or len(center) != dim:
+        raise InputError(f"field 'center' must be one {'[x, y, z]' if surface else '[x, y]'} point", where)
+    normal = None
+    if surface:
+        normal = _array(entry["normal"], "normal", where)
+        if normal.shape != (3,) or not np.linalg.norm(normal) > 0:
+            raise InputError("field 'normal' must be one non-zero [x, y, z] vector", where)
     scale = _number(entry["scale"], "scale", where)
     if not scale > 0:
         raise InputError(f"field 'scale' must be positive, got {scale:g}", where)
@@ -145,7 +156,7 @@ def _tile(entry, k: int, source: str) -> PlacedTile:
             raise InputError("field 'color' must be three integers 0-255", where)
         color = tuple(color)
     return PlacedTile(shape=entry["shape"], polygon=polygon, scale=scale, angle=_number(entry["angle"], "angle", where),
-                      center=center, color=color)
+                      center=center, color=color, normal=normal)
 
 
 def _array(value, key: str, where: str) -> np.ndarray:

@@ -193,6 +193,8 @@ def check_layout(layout, reference: Mapping[str, np.ndarray] | None = None) -> L
     ``reference`` (meta-object vertices by shape name) makes the pose check
     compare against the tile set itself rather than among a shape's tiles.
     """
+    if hasattr(layout.domain, "check"):  # a domain with its own geometry (a surface) checks its layouts itself
+        return layout.domain.check(layout)
     report = check_polygons(layout.polygons(), layout.domain)
     if not layout.tiles:
         return report

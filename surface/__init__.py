@@ -7,3 +7,4 @@ from .mesh import closest_point, interpolate, load_mesh, mesh_report, smooth_nor
 from .render import render, write_png
 from .sampling import initial_points
 from .sizing import density, desired_tile_size
+from . import layout_kind  # registers the 'surface' layout kind (reading and mosaicist check)

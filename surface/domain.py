@@ -41,8 +41,9 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from mosaic2d.domain import Chart
-from mosaic2d.geometry import transform_rings
-from mosaic2d.metrics import AREA_TOLERANCE
+from mosaic2d.geometry import polygon_area, transform_rings
+from mosaic2d.layout import PlacedTile
+from mosaic2d.metrics import AREA_TOLERANCE, LayoutCheck, pose_mismatches
 
 from .barriers import barrier_segments, sample_segments
 from .mesh import closest_point, interpolate, load_mesh, smooth_normals
@@ -251,6 +252,42 @@ class SurfaceDomain:
 
     def tile_records(self, polygons: TangentPolygons) -> list[dict]:
         return [{"polygon": ring, "normal": n} for ring, n in zip(polygons.rings(), polygons.normals)]
+
+    def check(self, layout) -> LayoutCheck:
+        """Independent check of a surface layout's tiles, from their stored geometry alone.
+
+        Each tile must be a simple planar polygon whose centre lies on the mesh
+        and whose plane is tangent there; no two tiles overlap in the plane of
+        their mean normal, and none crosses a barrier (:meth:`conflicts`). The
+        outline's in-plane axes are taken from the polygon itself, so nothing
+        the engine computed is trusted. Coverage is the polygons' area over the
+        mesh area.
+        """
+        tiles = layout.tiles
+        empty = np.empty(0, dtype=int)
+        if not tiles:
+            return LayoutCheck(np.empty((0, 2), dtype=int), empty, empty, 0.0)
+        centers = np.array([t.center for t in tiles], dtype=np.float64)
+        normals = _unit(np.array([t.normal for t in tiles], dtype=np.float64))
+        rings = [np.asarray(t.polygon, dtype=np.float64) for t in tiles]
+        u = _unit(np.array([r[0] - c - ((r[0] - c) @ n) * n for r, c, n in zip(rings, centers, normals)]))
+        v = np.cross(normals, u)
+        local = [np.c_[(r - c) @ a, (r - c) @ b] for r, c, a, b in zip(rings, centers, u, v)]
+        radius = np.array([np.hypot(*p.T).max() for p in local])
+        flat = np.array([np.abs((r - c) @ n).max() for r, c, n in zip(rings, centers, normals)]) <= 1e-6 * radius
+        simple = shapely.is_valid(np.array([shapely.Polygon(p) for p in local], dtype=object))
+        p, _, _, surface_normal = self.locate(centers)
+        on_surface = np.linalg.norm(p - centers, axis=1) <= 1e-6 * radius
+        tangent = np.abs(np.einsum("ij,ij->i", surface_normal, normals)) >= np.cos(np.radians(1.0))
+        pairs, crossing = self.conflicts(TangentPolygons(local, centers, normals, u, v, radius))
+        outside = np.union1d(crossing, np.flatnonzero(~(on_surface & tangent)))
+        coverage = float(sum(polygon_area(r) for r in rings) / self.area)
+        # each outline in its stated frame (reference frame at the centre turned by ``angle``) for the pose check
+        _, axis = self.directions(centers, np.array([t.angle for t in tiles]))
+        side = np.cross(normals, axis)
+        planar = [PlacedTile(t.shape, np.c_[(r - c) @ a, (r - c) @ b], t.scale, 0.0, np.zeros(2))
+                  for t, r, c, a, b in zip(tiles, rings, centers, axis, side)]
+        return LayoutCheck(pairs, outside, np.flatnonzero(~(flat & simple)), coverage, pose_mismatches(planar))
 
     def to_json(self) -> dict:
         """The ``domain`` entry of a layout file."""
