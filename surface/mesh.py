@@ -136,16 +136,21 @@ def _orientation_labels(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _oriented(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Faces consistently wound per orientable component, closed ones outward."""
+    """Faces consistently wound per orientable component: closed ones outward,
+    open ones the way most of their faces already were."""
     kept, flipped = _orientation_labels(faces)
     orientable = kept != flipped
     flip = orientable & (kept > flipped)
+    comp = np.minimum(kept, flipped)
+    closed = _closed_components(faces, comp)
+    # open components: keep the majority winding
+    share = np.bincount(comp, weights=flip) / np.maximum(np.bincount(comp), 1)
+    flip ^= orientable & ~closed & (share[comp] > 0.5)
     faces = faces.copy()
     faces[flip] = faces[flip][:, ::-1]
-    comp = np.minimum(kept, flipped)
     tri = vertices[faces]
     volume = np.bincount(comp, weights=np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])))
-    inward = orientable & (volume[comp] < 0) & _closed_components(faces, comp)
+    inward = orientable & closed & (volume[comp] < 0)
     faces[inward] = faces[inward][:, ::-1]
     return faces
 

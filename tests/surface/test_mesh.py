@@ -76,6 +76,15 @@ def test_inconsistent_winding_is_fixed(tmp_path):
     assert mesh.is_winding_consistent and mesh.volume > 0
 
 
+def test_open_mesh_keeps_its_majority_winding(tmp_path):
+    sheet = grid(6)
+    assert np.all(sheet.face_normals[:, 2] > 0)
+    faces = sheet.faces.copy()
+    faces[[0, 5, 17]] = faces[[0, 5, 17], ::-1]  # the first face among the flipped few
+    mesh = load_mesh(_write(trimesh.Trimesh(sheet.vertices, faces, process=False), tmp_path / "s.ply"))
+    assert mesh.is_winding_consistent and np.all(mesh.face_normals[:, 2] > 0)
+
+
 def test_moebius_loads_and_is_reported(tmp_path):
     mesh = load_mesh(_write(moebius(), tmp_path / "m.obj"))
     report = mesh_report(mesh)
