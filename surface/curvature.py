@@ -14,6 +14,8 @@ from scipy.spatial import cKDTree
 from .barriers import edge_use
 from .mesh import vertex_normals
 
+CHUNK = 50_000  # vertices per batch of the quadric fit
+
 
 def principal_curvature(mesh: trimesh.Trimesh, *, method: str = "auto"
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -24,9 +26,11 @@ def principal_curvature(mesh: trimesh.Trimesh, *, method: str = "auto"
     mesh : trimesh.Trimesh
     method : {"auto", "igl", "quadric"}
         ``"auto"`` uses libigl on consistently wound, edge-manifold meshes
-        (libigl crashes on some non-orientable ones and its normals flip
-        across an orientation seam) and the quadric fit elsewhere, and also
-        at the vertices libigl flags as bad or returns non-finite values for.
+        (libigl crashes the process on some non-orientable ones, e.g.
+        ../shared/data/meshes/moebius_strip.obj, and its normals flip across
+        an orientation seam) and the quadric fit elsewhere, and also at the
+        vertices libigl flags as bad or returns non-finite values for.
+        ``"igl"`` forces libigl without these guards.
 
     Returns
     -------
@@ -89,6 +93,10 @@ def quadric_curvature(mesh: trimesh.Trimesh, *, vertices=None, neighbours: int =
     """
     points = np.asarray(mesh.vertices, dtype=np.float64)
     index = np.arange(len(points)) if vertices is None else np.asarray(vertices, dtype=np.int64)
+    if len(index) > CHUNK:  # bound the (m, neighbours, 5) work arrays
+        parts = [quadric_curvature(mesh, vertices=c, neighbours=neighbours)
+                 for c in np.array_split(index, -(-len(index) // CHUNK))]
+        return tuple(np.concatenate(p) for p in zip(*parts))
     m = len(index)
     normal = vertex_normals(mesh)[index]
     t1 = np.cross(normal, np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))

@@ -32,7 +32,7 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
     an OBJ are no boundaries), degenerate (zero-area) and duplicate faces are
     dropped with one warning, unreferenced vertices are dropped, and every
     orientable component is given a consistent winding (closed ones facing
-    outward, positive volume).  A GLB/GLTF scene is concatenated into one
+    outward, positive volume; open ones as most of their faces were).  A GLB/GLTF scene is concatenated into one
     mesh.  Several components, non-manifold edges and non-orientable
     surfaces are kept; see `mesh_report`.
 
