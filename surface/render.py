@@ -85,7 +85,9 @@ def render(mesh: trimesh.Trimesh, tiles, colours, *, size=(1024, 1024), view=Non
     flip = np.einsum("fcj,fj->fc", base_n, face_n) < 0  # non-orientable: corners agree with the face
     base_n = np.where(flip[..., None], -base_n, base_n)
     base_rgb = np.broadcast_to(np.asarray(base_colour, dtype=np.float64), base_tri.shape)
-    cull_base = bool(mesh.is_watertight and mesh.is_winding_consistent)
+    # back faces of a closed, consistently wound mesh are hidden (inward-wound ones: the others)
+    closed = bool(mesh.is_watertight and mesh.is_winding_consistent)
+    base_side = -1.0 if closed and mesh.volume < 0 else 1.0
 
     slab, owner = tile_slabs(tiles, normals, thickness=thickness, lift=lift, bottom=False)
     slab_n = np.cross(slab[:, 1] - slab[:, 0], slab[:, 2] - slab[:, 0])
@@ -94,11 +96,12 @@ def render(mesh: trimesh.Trimesh, tiles, colours, *, size=(1024, 1024), view=Non
     slab_rgb = np.repeat(colours[owner][:, None], 3, axis=1)
 
     shaded = []
-    for tri, nrm, rgb, cull in ((base_tri, base_n, base_rgb, cull_base), (slab, slab_n, slab_rgb, True)):
+    for tri, nrm, rgb, cull, side in ((base_tri, base_n, base_rgb, closed, base_side),
+                                      (slab, slab_n, slab_rgb, True, 1.0)):
         view_dir = eye - tri  # (m, 3, 3) towards the eye
         view_dir /= np.linalg.norm(view_dir, axis=2, keepdims=True)
         facing = np.einsum("mj,mj->m", np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), view_dir[:, 0])
-        keep = facing > 0 if cull else np.ones(len(tri), dtype=bool)
+        keep = side * facing > 0 if cull else np.ones(len(tri), dtype=bool)
         tri, nrm, rgb, view_dir = tri[keep], nrm[keep], rgb[keep], view_dir[keep]
         # two-sided: a normal facing away from the eye is flipped (open or non-orientable meshes)
         nrm = np.where((np.einsum("mcj,mcj->mc", nrm, view_dir) < 0)[..., None], -nrm, nrm)

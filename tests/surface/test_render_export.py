@@ -78,6 +78,8 @@ def test_render_draws_the_tiles_in_their_colours():
     assert 0.02 < reddish.mean() < 0.3 and not (plain[..., 0].astype(int) - plain[..., 2] > 60).any()
     side = render(mesh, tiles, colours, size=(160, 120), normals=normals, view=(120.0, -10.0))
     assert not np.array_equal(side, image)
+    inward = trimesh.Trimesh(mesh.vertices, mesh.faces[:, ::-1], process=False)
+    assert np.abs(render(inward, [], np.zeros((0, 3)), size=(160, 120)).astype(int) - plain).max() <= 2
 
 
 def test_write_png_round_trip(tmp_path):
