@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon
 
 
 def plane_frame(normal) -> tuple[np.ndarray, np.ndarray]:

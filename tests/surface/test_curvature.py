@@ -8,6 +8,7 @@ import trimesh
 
 from surface.curvature import principal_curvature
 from surface.mesh import load_mesh
+from surface.sizing import density, desired_tile_size
 
 from .conftest import cylinder, grid, moebius
 
@@ -72,8 +73,6 @@ def test_real_bunny_methods_agree(bunny_path):
 
 
 # desired tile size (surface/sizing.py)
-
-from surface.sizing import density, desired_tile_size  # noqa: E402
 
 
 @pytest.mark.parametrize("radius", [0.01, 1.0, 300.0])
