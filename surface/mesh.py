@@ -171,14 +171,20 @@ def mesh_report(mesh: trimesh.Trimesh) -> dict:
     Returns
     -------
     dict
-        ``vertices``, ``faces``, ``components`` (edge-connected), ``boundary_loops``,
-        ``nonmanifold_edges`` (edges with more than two faces), ``orientable``
-        (bool; over manifold edges), ``area``, ``dropped_faces`` (by `load_mesh`).
+        ``vertices``, ``faces``, ``components`` (faces connected through shared
+        edges), ``boundary_loops``, ``nonmanifold_edges`` (edges with more than
+        two faces), ``orientable`` (bool; judged across the edges with exactly
+        two faces), ``area``, ``dropped_faces`` (by `load_mesh`).
     """
     faces = np.asarray(mesh.faces)
-    _, count = edge_use(faces)
+    _, owner, edge, unique = directed_edges(faces)
+    count = np.bincount(edge, minlength=len(unique))
+    order = np.argsort(edge, kind="stable")
+    same = edge[order][1:] == edge[order][:-1]  # consecutive uses of one edge link their faces
+    a, b = owner[order][1:][same], owner[order][:-1][same]
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(faces), len(faces)))
+    components, _ = connected_components(graph, directed=False)
     kept, flipped = _orientation_labels(faces)
-    components = len(np.unique(np.minimum(kept, flipped)))
     return {
         "vertices": int(len(mesh.vertices)),
         "faces": int(len(faces)),

@@ -103,6 +103,7 @@ def test_nonmanifold_edge_is_counted(tmp_path):
                     + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces))
     report = mesh_report(load_mesh(path))
     assert report["nonmanifold_edges"] == 1 and report["faces"] == 3
+    assert report["components"] == 1 and report["boundary_loops"] >= 1
 
 
 def test_real_moebius(shared_data):
