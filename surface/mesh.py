@@ -32,7 +32,7 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
     an OBJ are no boundaries), degenerate (zero-area) and duplicate faces are
     dropped with one warning, unreferenced vertices are dropped, and every
     orientable component is given a consistent winding (closed ones facing
-    outward, positive volume).  A GLB/GLTF scene is concatenated into one
+    outward, positive volume; open ones as most of their faces were).  A GLB/GLTF scene is concatenated into one
     mesh.  Several components, non-manifold edges and non-orientable
     surfaces are kept; see `mesh_report`.
 
@@ -136,16 +136,21 @@ def _orientation_labels(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _oriented(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Faces consistently wound per orientable component, closed ones outward."""
+    """Faces consistently wound per orientable component: closed ones outward,
+    open ones the way most of their faces already were."""
     kept, flipped = _orientation_labels(faces)
     orientable = kept != flipped
     flip = orientable & (kept > flipped)
+    comp = np.minimum(kept, flipped)
+    closed = _closed_components(faces, comp)
+    # open components: keep the majority winding
+    share = np.bincount(comp, weights=flip) / np.maximum(np.bincount(comp), 1)
+    flip ^= orientable & ~closed & (share[comp] > 0.5)
     faces = faces.copy()
     faces[flip] = faces[flip][:, ::-1]
-    comp = np.minimum(kept, flipped)
     tri = vertices[faces]
     volume = np.bincount(comp, weights=np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])))
-    inward = orientable & (volume[comp] < 0) & _closed_components(faces, comp)
+    inward = orientable & closed & (volume[comp] < 0)
     faces[inward] = faces[inward][:, ::-1]
     return faces
 
@@ -166,14 +171,20 @@ def mesh_report(mesh: trimesh.Trimesh) -> dict:
     Returns
     -------
     dict
-        ``vertices``, ``faces``, ``components`` (edge-connected), ``boundary_loops``,
-        ``nonmanifold_edges`` (edges with more than two faces), ``orientable``
-        (bool; over manifold edges), ``area``, ``dropped_faces`` (by `load_mesh`).
+        ``vertices``, ``faces``, ``components`` (faces connected through shared
+        edges), ``boundary_loops``, ``nonmanifold_edges`` (edges with more than
+        two faces), ``orientable`` (bool; judged across the edges with exactly
+        two faces), ``area``, ``dropped_faces`` (by `load_mesh`).
     """
     faces = np.asarray(mesh.faces)
-    _, count = edge_use(faces)
+    _, owner, edge, unique = directed_edges(faces)
+    count = np.bincount(edge, minlength=len(unique))
+    order = np.argsort(edge, kind="stable")
+    same = edge[order][1:] == edge[order][:-1]  # consecutive uses of one edge link their faces
+    a, b = owner[order][1:][same], owner[order][:-1][same]
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(faces), len(faces)))
+    components, _ = connected_components(graph, directed=False)
     kept, flipped = _orientation_labels(faces)
-    components = len(np.unique(np.minimum(kept, flipped)))
     return {
         "vertices": int(len(mesh.vertices)),
         "faces": int(len(faces)),

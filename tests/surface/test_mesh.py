@@ -76,6 +76,15 @@ def test_inconsistent_winding_is_fixed(tmp_path):
     assert mesh.is_winding_consistent and mesh.volume > 0
 
 
+def test_open_mesh_keeps_its_majority_winding(tmp_path):
+    sheet = grid(6)
+    assert np.all(sheet.face_normals[:, 2] > 0)
+    faces = sheet.faces.copy()
+    faces[[0, 5, 17]] = faces[[0, 5, 17], ::-1]  # the first face among the flipped few
+    mesh = load_mesh(_write(trimesh.Trimesh(sheet.vertices, faces, process=False), tmp_path / "s.ply"))
+    assert mesh.is_winding_consistent and np.all(mesh.face_normals[:, 2] > 0)
+
+
 def test_moebius_loads_and_is_reported(tmp_path):
     mesh = load_mesh(_write(moebius(), tmp_path / "m.obj"))
     report = mesh_report(mesh)
@@ -94,6 +103,7 @@ def test_nonmanifold_edge_is_counted(tmp_path):
                     + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces))
     report = mesh_report(load_mesh(path))
     assert report["nonmanifold_edges"] == 1 and report["faces"] == 3
+    assert report["components"] == 1 and report["boundary_loops"] >= 1
 
 
 def test_real_moebius(shared_data):
