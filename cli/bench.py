@@ -18,11 +18,13 @@ from pathlib import Path
 from mosaic2d.fileio import write_atomic
 from mosaic2d.layout_io import write_layout
 from mosaic2d.metrics import validate
+from mosaic2d.timing import peak_memory_mb
 
 from .common import say
 
 SUITES = {
     "pack": "continuous optimisation alone (Algorithm 2): coverage and seconds per tile set",
+    "scale": "engine scaling: milliseconds per relaxation step, stage seconds and peak memory against the tile count",
     "paper": "Hu et al. 2016 figures: full Algorithm 1 against the paper's coverage",
     "classic": "Liu et al. 2010 graph-cut mosaics on the paper-size images",
     "cvt": "engine vs Animosaics vs Fritzsche (Hu et al. Fig. 13), and Hausner on Starry Night",
@@ -49,6 +51,30 @@ def timed(fn, repeat: int):
     return result, statistics.median(times), times
 
 
+#: Engine stages timed by :class:`mosaic2d.timing.StageTimer` and reported by the suites.
+STAGE_COLUMNS = ("partition", "containment", "verification", "combinatorics")
+
+
+def engine_columns(layout, wall: float) -> dict:
+    """Time per stage, per-step milliseconds and peak memory of an engine run, beside its wall seconds.
+
+    ``seconds`` leaves out the control relaxations (``control_s``), which
+    only measure attribution (:class:`~mosaic2d.engine.EngineParams`);
+    ``peak_mb`` is this process's peak resident memory so far.
+    """
+    timing = layout.stats.get("timing", {})
+    control = timing.get("control", {}).get("seconds", 0.0)
+    row = {"seconds": round(wall - control, 1)}
+    row.update({f"{k}_s": round(timing.get(k, {}).get("seconds", 0.0), 1) for k in STAGE_COLUMNS})
+    step = timing.get("step")
+    row["steps"] = step["calls"] if step else 0
+    row["step_ms"] = round(1000 * step["inclusive"] / step["calls"], 1) if step else None
+    if control:
+        row["control_s"] = round(control, 1)
+    row["peak_mb"] = round(peak_memory_mb())
+    return row
+
+
 def keep_layout(layout, out: Path, name: str) -> str:
     """Validate and store a benchmark layout; return its path."""
     validate(layout)
@@ -59,10 +85,10 @@ def keep_layout(layout, out: Path, name: str) -> str:
 
 
 def format_table(rows: list[dict]) -> str:
-    """Plain-text table of the rows (markdown pipe syntax, so it pastes into the README)."""
+    """Plain-text table of the rows (markdown pipe syntax, so it pastes into the README); lists stay in the JSON."""
     if not rows:
         return "(no rows)"
-    cols = list(dict.fromkeys(k for r in rows for k in r if not k.startswith("_")))
+    cols = list(dict.fromkeys(k for r in rows for k, v in r.items() if not k.startswith("_") and not isinstance(v, list)))
 
     def cell(v):
         if isinstance(v, float):

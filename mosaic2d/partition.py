@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import shapely
 from scipy.spatial import Delaunay
@@ -62,14 +63,17 @@ class ChordalAxis:
 
     def edges(self) -> np.ndarray:
         """Unique Delaunay edges, ``(E, 2)`` int."""
-        e = np.sort(self.triangles[:, _EDGES].reshape(-1, 2), axis=1)
-        return np.unique(e, axis=0)
+        e = np.sort(self.triangles[:, _EDGES].reshape(-1, 2), axis=1).astype(np.int64)
+        key = np.unique(e[:, 0] * len(self.points) + e[:, 1])
+        return np.c_[key // len(self.points), key % len(self.points)]
 
     def adjacency(self) -> np.ndarray:
         """Pairs ``(i, j)``, ``i < j``, of tiles joined by a Delaunay edge (section 6.1)."""
         e = self.labels[self.edges()]
-        e = e[(e[:, 0] != e[:, 1]) & (e >= 0).all(axis=1)]
-        return np.unique(np.sort(e, axis=1), axis=0)
+        e = np.sort(e[(e[:, 0] != e[:, 1]) & (e >= 0).all(axis=1)], axis=1).astype(np.int64)
+        span = int(self.labels.max(initial=0)) + 1
+        key = np.unique(e[:, 0] * span + e[:, 1])
+        return np.c_[key // span, key % span]
 
     def hole_regions(self, count: int, short: float = 0.1) -> np.ndarray:
         """The vacancy each tile would leave, ``(count,)`` polygons (section 6.1, Fig. 4a).
@@ -140,8 +144,7 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     """
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
-    dt = Delaunay(points)
-    tri = dt.simplices
+    tri, neighbors = delaunay(points)
     lab = labels[tri]
     ext = lab[:, _EDGES[:, 0]] != lab[:, _EDGES[:, 1]]  # (T, 3): edge k joins vertices _EDGES[k]
     n_ext = ext.sum(axis=1)
@@ -183,7 +186,77 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     label = np.concatenate(owners) if owners else np.empty(0, dtype=int)
     near = np.concatenate(nears) if nears else np.empty((0, 2), dtype=int)
     keep = label >= 0
-    return ChordalAxis(points, labels, tri, dt.neighbors, start[keep], end[keep], label[keep], near[keep])
+    return ChordalAxis(points, labels, tri, neighbors, start[keep], end[keep], label[keep], near[keep])
+
+
+def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Delaunay triangles ``(T, 3)`` of ``(N, 2)`` points and their neighbours ``(T, 3)``.
+
+    OpenCV's incremental ``Subdiv2D`` (three to four times faster than
+    Qhull at this size) triangulates the points rounded to float32; its triangles are
+    mapped back to point indices and checked (every point used, no edge in
+    more than two triangles, the triangles tiling the convex hull). Where a
+    check fails (float32 duplicates, breakdowns) Qhull (scipy) is used.
+    ``neighbors[t, k]`` is the triangle across the edge opposite vertex
+    ``k`` (``-1`` on the hull), as in :class:`scipy.spatial.Delaunay`.
+    """
+    n = len(points)
+    result = _subdiv(points) if n >= 3 else None
+    if result is None:
+        dt = Delaunay(points)
+        return dt.simplices, dt.neighbors
+    return result
+
+
+#: Subdiv2D's predicates are tuned to coordinates of this magnitude: points are scaled to [0, _FRAME]^2.
+_FRAME = 1000.0
+#: Half-size of Subdiv2D's bounding square, in units of the points' extent.
+_PAD = 100.0
+
+
+def _subdiv(points):
+    lo = points.min(axis=0)
+    extent = float(np.ptp(points, axis=0).max())
+    if not extent > 0:
+        return None
+    p32 = np.ascontiguousarray((points - lo) * (_FRAME / extent), dtype=np.float32)
+    key = p32.view(np.uint64)[:, 0]
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    if (sorted_key[1:] == sorted_key[:-1]).any():
+        return None  # two points equal in float32
+    # a bounding rectangle far larger than the points puts Subdiv2D's virtual vertices far away, so that
+    # they do not cut off thin triangles along the hull
+    mid = 0.5 * (p32.min(axis=0) + p32.max(axis=0))
+    half = _PAD * _FRAME
+    sub = cv2.Subdiv2D((int(np.floor(mid[0] - half)), int(np.floor(mid[1] - half)), int(2 * half) + 2,
+                        int(2 * half) + 2))
+    sub.insert(p32)
+    corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
+    at = np.minimum(np.searchsorted(sorted_key, corners), len(points) - 1)
+    if len(corners) == 0 or (sorted_key[at] != corners).any():
+        return None
+    tri = order[at].reshape(-1, 3)
+    if np.bincount(tri.ravel(), minlength=len(points)).min() == 0:
+        return None
+    # neighbours: the triangles sharing each edge (the one opposite vertex k joins vertices k+1 and k+2)
+    a, b = tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]
+    edge = (np.minimum(a, b).astype(np.int64) * len(points) + np.maximum(a, b)).ravel()
+    by_edge = np.argsort(edge, kind="stable")
+    e = edge[by_edge]
+    if len(e) > 2 and (e[2:] == e[:-2]).any():
+        return None
+    same = np.flatnonzero(e[1:] == e[:-1])
+    neighbors = np.full(len(edge), -1, dtype=np.int64)
+    first, second = by_edge[same], by_edge[same + 1]
+    neighbors[first], neighbors[second] = second // 3, first // 3
+    q = points[tri]
+    area = np.abs(_cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])).sum() / 2
+    ring = points[cv2.convexHull(p32, returnPoints=False)[:, 0]]
+    hull = 0.5 * abs(float(np.sum(_cross(ring, np.roll(ring, -1, axis=0)))))
+    if not abs(area - hull) <= 1e-9 * hull:
+        return None
+    return tri, neighbors.reshape(-1, 3)
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
