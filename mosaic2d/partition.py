@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import shapely
+from numba import njit
 from scipy.spatial import Delaunay
 
 #: Label of barrier samples (domain boundary, features).
@@ -85,25 +86,12 @@ class ChordalAxis:
         is shorter than ``short`` times the average edge length.
         """
         tri, lab = self.triangles, self.labels
-        T = len(tri)
-        own = lab[tri]
-        seed = np.flatnonzero((own[:, 0] == own[:, 1]) & (own[:, 1] == own[:, 2]) & (own[:, 0] >= 0))
-        region = np.unique(own[seed, 0].astype(np.int64) * T + seed)
         e = self.edges()
         limit = short * float(np.linalg.norm(self.points[e[:, 0]] - self.points[e[:, 1]], axis=1).mean())
-        while True:
-            tile, t = np.divmod(region, T)
-            k = np.repeat(np.arange(3)[None], len(t), axis=0)
-            a, b = tri[t[:, None], (k + 1) % 3], tri[t[:, None], (k + 2) % 3]  # edge opposite vertex k
-            across = self.neighbors[t]
-            reaches = (lab[a] != tile[:, None]) & (lab[b] != tile[:, None])
-            longer = np.linalg.norm(self.points[a] - self.points[b], axis=-1) >= limit
-            grow = (across >= 0) & ~reaches & longer
-            new = np.unique(np.repeat(tile, 3)[grow.ravel()] * T + across[grow])
-            merged = np.union1d(region, new)
-            if len(merged) == len(region):
-                break
-            region = merged
+        region = _grow_regions(np.asarray(tri, dtype=np.int64), np.asarray(self.neighbors, dtype=np.int64),
+                               np.asarray(lab, dtype=np.int64), np.asarray(self.points, dtype=np.float64), limit,
+                               count)
+        T = len(tri)
         tile, t = np.divmod(region, T)
         polys = shapely.polygons(self.points[tri[t]])
         return _group_union(polys, tile, count, shapely.coverage_union_all)  # triangles form a coverage
@@ -119,6 +107,58 @@ class ChordalAxis:
         pieces, owner = _pieces(self.points, self.labels, self.triangles)
         keep = owner >= 0
         return _group_union(pieces[keep], owner[keep], count)
+
+
+@njit(cache=True)
+def _grow_regions(tri, neighbors, lab, points, limit, count):
+    """Region growing of :meth:`ChordalAxis.hole_regions` by breadth-first search; ``tile * T + triangle`` keys, sorted."""
+    T = len(tri)
+    seeds = np.zeros(count + 1, dtype=np.int64)
+    for t in range(T):
+        a = lab[tri[t, 0]]
+        if a >= 0 and a < count and a == lab[tri[t, 1]] and a == lab[tri[t, 2]]:
+            seeds[a + 1] += 1
+    for i in range(count):
+        seeds[i + 1] += seeds[i]
+    first = np.zeros(T, dtype=np.int64)
+    cursor = seeds[:-1].copy()
+    for t in range(T):
+        a = lab[tri[t, 0]]
+        if a >= 0 and a < count and a == lab[tri[t, 1]] and a == lab[tri[t, 2]]:
+            first[cursor[a]] = t
+            cursor[a] += 1
+    stamp = np.full(T, -1, dtype=np.int64)
+    out = np.empty(max(4 * T, 16), dtype=np.int64)
+    size = 0
+    queue = np.empty(T, dtype=np.int64)
+    for tile in range(count):
+        head = tail = 0
+        for j in range(seeds[tile], seeds[tile + 1]):
+            t = first[j]
+            stamp[t] = tile
+            queue[tail] = t
+            tail += 1
+        while head < tail:
+            t = queue[head]
+            head += 1
+            if size == len(out):
+                out = np.concatenate((out, np.empty(len(out), dtype=np.int64)))
+            out[size] = tile * T + t
+            size += 1
+            for k in range(3):
+                across = neighbors[t, k]
+                if across < 0 or stamp[across] == tile:
+                    continue
+                a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
+                if lab[a] != tile and lab[b] != tile:  # the edge reaches other tiles
+                    continue
+                dx, dy = points[a, 0] - points[b, 0], points[a, 1] - points[b, 1]
+                if np.sqrt(dx * dx + dy * dy) < limit:  # a short edge closes the region
+                    continue
+                stamp[across] = tile
+                queue[tail] = across
+                tail += 1
+    return np.sort(out[:size])
 
 
 def _group_union(polys: np.ndarray, group: np.ndarray, count: int, union=shapely.union_all) -> np.ndarray:

@@ -57,3 +57,28 @@ def test_triangle_classification_on_a_hand_made_case():
     assert np.all((xs > 0) & (xs < 1))
     np.testing.assert_allclose(np.unique(np.round(xs, 9)), [0.5])
     assert axis.adjacency().tolist() == [[0, 1]]
+
+
+def test_delaunay_matches_qhull_and_falls_back_on_float32_duplicates():
+    from scipy.spatial import Delaunay
+
+    from mosaic2d.partition import _subdiv, delaunay
+
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    pts = np.r_[np.c_[np.cos(t), np.sin(t)], rng.uniform(-0.6, 0.6, (1500, 2))]
+    tri, nb = _subdiv(pts)  # the fast path is taken on this input
+    ref = Delaunay(pts)
+    assert {tuple(x) for x in np.sort(tri, 1)} == {tuple(x) for x in np.sort(ref.simplices, 1)}
+    # neighbours: the triangle across the edge opposite vertex k shares that edge
+    for i in range(0, len(tri), 37):
+        for k in range(3):
+            j = nb[i, k]
+            if j >= 0:
+                assert j != i and {tri[i, (k + 1) % 3], tri[i, (k + 2) % 3]} <= set(tri[j])
+    assert (nb >= 0).sum() == (ref.neighbors >= 0).sum()
+    # two points equal in float32 but not in float64: Qhull takes over and every point is kept
+    dup = np.r_[pts, pts[:1] + 1e-12]
+    assert _subdiv(dup) is None
+    tri2, _ = delaunay(dup)
+    assert len(np.unique(tri2)) == len(dup)
