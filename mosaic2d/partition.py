@@ -15,8 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import shapely
+from numba import njit
 from scipy.spatial import Delaunay
 
 #: Label of barrier samples (domain boundary, features).
@@ -62,14 +64,17 @@ class ChordalAxis:
 
     def edges(self) -> np.ndarray:
         """Unique Delaunay edges, ``(E, 2)`` int."""
-        e = np.sort(self.triangles[:, _EDGES].reshape(-1, 2), axis=1)
-        return np.unique(e, axis=0)
+        e = np.sort(self.triangles[:, _EDGES].reshape(-1, 2), axis=1).astype(np.int64)
+        key = np.unique(e[:, 0] * len(self.points) + e[:, 1])
+        return np.c_[key // len(self.points), key % len(self.points)]
 
     def adjacency(self) -> np.ndarray:
         """Pairs ``(i, j)``, ``i < j``, of tiles joined by a Delaunay edge (section 6.1)."""
         e = self.labels[self.edges()]
-        e = e[(e[:, 0] != e[:, 1]) & (e >= 0).all(axis=1)]
-        return np.unique(np.sort(e, axis=1), axis=0)
+        e = np.sort(e[(e[:, 0] != e[:, 1]) & (e >= 0).all(axis=1)], axis=1).astype(np.int64)
+        span = int(self.labels.max(initial=0)) + 1
+        key = np.unique(e[:, 0] * span + e[:, 1])
+        return np.c_[key // span, key % span]
 
     def hole_regions(self, count: int, short: float = 0.1) -> np.ndarray:
         """The vacancy each tile would leave, ``(count,)`` polygons (section 6.1, Fig. 4a).
@@ -81,25 +86,12 @@ class ChordalAxis:
         is shorter than ``short`` times the average edge length.
         """
         tri, lab = self.triangles, self.labels
-        T = len(tri)
-        own = lab[tri]
-        seed = np.flatnonzero((own[:, 0] == own[:, 1]) & (own[:, 1] == own[:, 2]) & (own[:, 0] >= 0))
-        region = np.unique(own[seed, 0].astype(np.int64) * T + seed)
         e = self.edges()
         limit = short * float(np.linalg.norm(self.points[e[:, 0]] - self.points[e[:, 1]], axis=1).mean())
-        while True:
-            tile, t = np.divmod(region, T)
-            k = np.repeat(np.arange(3)[None], len(t), axis=0)
-            a, b = tri[t[:, None], (k + 1) % 3], tri[t[:, None], (k + 2) % 3]  # edge opposite vertex k
-            across = self.neighbors[t]
-            reaches = (lab[a] != tile[:, None]) & (lab[b] != tile[:, None])
-            longer = np.linalg.norm(self.points[a] - self.points[b], axis=-1) >= limit
-            grow = (across >= 0) & ~reaches & longer
-            new = np.unique(np.repeat(tile, 3)[grow.ravel()] * T + across[grow])
-            merged = np.union1d(region, new)
-            if len(merged) == len(region):
-                break
-            region = merged
+        region = _grow_regions(np.asarray(tri, dtype=np.int64), np.asarray(self.neighbors, dtype=np.int64),
+                               np.asarray(lab, dtype=np.int64), np.asarray(self.points, dtype=np.float64), limit,
+                               count)
+        T = len(tri)
         tile, t = np.divmod(region, T)
         polys = shapely.polygons(self.points[tri[t]])
         return _group_union(polys, tile, count, shapely.coverage_union_all)  # triangles form a coverage
@@ -115,6 +107,58 @@ class ChordalAxis:
         pieces, owner = _pieces(self.points, self.labels, self.triangles)
         keep = owner >= 0
         return _group_union(pieces[keep], owner[keep], count)
+
+
+@njit(cache=True)
+def _grow_regions(tri, neighbors, lab, points, limit, count):
+    """Region growing of :meth:`ChordalAxis.hole_regions` by breadth-first search; ``tile * T + triangle`` keys, sorted."""
+    T = len(tri)
+    seeds = np.zeros(count + 1, dtype=np.int64)
+    for t in range(T):
+        a = lab[tri[t, 0]]
+        if a >= 0 and a < count and a == lab[tri[t, 1]] and a == lab[tri[t, 2]]:
+            seeds[a + 1] += 1
+    for i in range(count):
+        seeds[i + 1] += seeds[i]
+    first = np.zeros(T, dtype=np.int64)
+    cursor = seeds[:-1].copy()
+    for t in range(T):
+        a = lab[tri[t, 0]]
+        if a >= 0 and a < count and a == lab[tri[t, 1]] and a == lab[tri[t, 2]]:
+            first[cursor[a]] = t
+            cursor[a] += 1
+    stamp = np.full(T, -1, dtype=np.int64)
+    out = np.empty(max(4 * T, 16), dtype=np.int64)
+    size = 0
+    queue = np.empty(T, dtype=np.int64)
+    for tile in range(count):
+        head = tail = 0
+        for j in range(seeds[tile], seeds[tile + 1]):
+            t = first[j]
+            stamp[t] = tile
+            queue[tail] = t
+            tail += 1
+        while head < tail:
+            t = queue[head]
+            head += 1
+            if size == len(out):
+                out = np.concatenate((out, np.empty(len(out), dtype=np.int64)))
+            out[size] = tile * T + t
+            size += 1
+            for k in range(3):
+                across = neighbors[t, k]
+                if across < 0 or stamp[across] == tile:
+                    continue
+                a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
+                if lab[a] != tile and lab[b] != tile:  # the edge reaches other tiles
+                    continue
+                dx, dy = points[a, 0] - points[b, 0], points[a, 1] - points[b, 1]
+                if np.sqrt(dx * dx + dy * dy) < limit:  # a short edge closes the region
+                    continue
+                stamp[across] = tile
+                queue[tail] = across
+                tail += 1
+    return np.sort(out[:size])
 
 
 def _group_union(polys: np.ndarray, group: np.ndarray, count: int, union=shapely.union_all) -> np.ndarray:
@@ -140,8 +184,7 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     """
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
-    dt = Delaunay(points)
-    tri = dt.simplices
+    tri, neighbors = delaunay(points)
     lab = labels[tri]
     ext = lab[:, _EDGES[:, 0]] != lab[:, _EDGES[:, 1]]  # (T, 3): edge k joins vertices _EDGES[k]
     n_ext = ext.sum(axis=1)
@@ -183,7 +226,77 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     label = np.concatenate(owners) if owners else np.empty(0, dtype=int)
     near = np.concatenate(nears) if nears else np.empty((0, 2), dtype=int)
     keep = label >= 0
-    return ChordalAxis(points, labels, tri, dt.neighbors, start[keep], end[keep], label[keep], near[keep])
+    return ChordalAxis(points, labels, tri, neighbors, start[keep], end[keep], label[keep], near[keep])
+
+
+def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Delaunay triangles ``(T, 3)`` of ``(N, 2)`` points and their neighbours ``(T, 3)``.
+
+    OpenCV's incremental ``Subdiv2D`` (three to four times faster than
+    Qhull at this size) triangulates the points rounded to float32; its triangles are
+    mapped back to point indices and checked (every point used, no edge in
+    more than two triangles, the triangles tiling the convex hull). Where a
+    check fails (float32 duplicates, breakdowns) Qhull (scipy) is used.
+    ``neighbors[t, k]`` is the triangle across the edge opposite vertex
+    ``k`` (``-1`` on the hull), as in :class:`scipy.spatial.Delaunay`.
+    """
+    n = len(points)
+    result = _subdiv(points) if n >= 3 else None
+    if result is None:
+        dt = Delaunay(points)
+        return dt.simplices, dt.neighbors
+    return result
+
+
+#: Subdiv2D's predicates are tuned to coordinates of this magnitude: points are scaled to [0, _FRAME]^2.
+_FRAME = 1000.0
+#: Half-size of Subdiv2D's bounding square, in units of the points' extent.
+_PAD = 100.0
+
+
+def _subdiv(points):
+    lo = points.min(axis=0)
+    extent = float(np.ptp(points, axis=0).max())
+    if not extent > 0:
+        return None
+    p32 = np.ascontiguousarray((points - lo) * (_FRAME / extent), dtype=np.float32)
+    key = p32.view(np.uint64)[:, 0]
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    if (sorted_key[1:] == sorted_key[:-1]).any():
+        return None  # two points equal in float32
+    # a bounding rectangle far larger than the points puts Subdiv2D's virtual vertices far away, so that
+    # they do not cut off thin triangles along the hull
+    mid = 0.5 * (p32.min(axis=0) + p32.max(axis=0))
+    half = _PAD * _FRAME
+    sub = cv2.Subdiv2D((int(np.floor(mid[0] - half)), int(np.floor(mid[1] - half)), int(2 * half) + 2,
+                        int(2 * half) + 2))
+    sub.insert(p32)
+    corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
+    at = np.minimum(np.searchsorted(sorted_key, corners), len(points) - 1)
+    if len(corners) == 0 or (sorted_key[at] != corners).any():
+        return None
+    tri = order[at].reshape(-1, 3)
+    if np.bincount(tri.ravel(), minlength=len(points)).min() == 0:
+        return None
+    # neighbours: the triangles sharing each edge (the one opposite vertex k joins vertices k+1 and k+2)
+    a, b = tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]
+    edge = (np.minimum(a, b).astype(np.int64) * len(points) + np.maximum(a, b)).ravel()
+    by_edge = np.argsort(edge, kind="stable")
+    e = edge[by_edge]
+    if len(e) > 2 and (e[2:] == e[:-2]).any():
+        return None
+    same = np.flatnonzero(e[1:] == e[:-1])
+    neighbors = np.full(len(edge), -1, dtype=np.int64)
+    first, second = by_edge[same], by_edge[same + 1]
+    neighbors[first], neighbors[second] = second // 3, first // 3
+    q = points[tri]
+    area = np.abs(_cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])).sum() / 2
+    ring = points[cv2.convexHull(p32, returnPoints=False)[:, 0]]
+    hull = 0.5 * abs(float(np.sum(_cross(ring, np.roll(ring, -1, axis=0)))))
+    if not abs(area - hull) <= 1e-9 * hull:
+        return None
+    return tri, neighbors.reshape(-1, 3)
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
