@@ -134,6 +134,8 @@ def test_outputs_are_all_or_nothing(tmp_path, capfd, monkeypatch):
     calls = []
 
     def third_fails(src, dst):
+        if not str(dst).startswith(str(tmp_path)):  # numba's cache also renames files; leave it alone
+            return real(src, dst)
         calls.append(dst)
         if len(calls) == 3:
             raise OSError(28, "No space left on device", str(dst))

@@ -82,3 +82,36 @@ def test_delaunay_matches_qhull_and_falls_back_on_float32_duplicates():
     assert _subdiv(dup) is None
     tri2, _ = delaunay(dup)
     assert len(np.unique(tri2)) == len(dup)
+
+
+def _reference_regions(axis, limit):
+    """Section 6.1's region growing as plain set iteration (the specification of the compiled search)."""
+    tri, lab, T = axis.triangles, axis.labels, len(axis.triangles)
+    own = lab[tri]
+    seed = np.flatnonzero((own[:, 0] == own[:, 1]) & (own[:, 1] == own[:, 2]) & (own[:, 0] >= 0))
+    region = set((own[seed, 0].astype(np.int64) * T + seed).tolist())
+    while True:
+        new = set()
+        for key in region:
+            tile, t = divmod(key, T)
+            for k in range(3):
+                a, b, across = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3], axis.neighbors[t, k]
+                reaches = lab[a] != tile and lab[b] != tile
+                if across >= 0 and not reaches and np.linalg.norm(axis.points[a] - axis.points[b]) >= limit:
+                    new.add(tile * T + int(across))
+        if new <= region:
+            return np.array(sorted(region))
+        region |= new
+
+
+def test_hole_region_growing_matches_the_set_iteration():
+    from mosaic2d.partition import _grow_regions
+
+    axis, polys, _ = _configuration(convex(10, seed=4), 25, 2.0, 5)
+    for limit in (0.0, 0.05, 0.2):
+        got = _grow_regions(axis.triangles.astype(np.int64), axis.neighbors.astype(np.int64),
+                            axis.labels.astype(np.int64), axis.points, limit, 25)
+        np.testing.assert_array_equal(got, _reference_regions(axis, limit))
+    holes = axis.hole_regions(25)
+    inside = shapely.area(shapely.intersection(holes, polys)) / shapely.area(polys)
+    assert inside.min() > 0.999  # a tile's vacancy contains the tile

@@ -87,6 +87,10 @@ def test_control_relaxations_are_reported_and_change_nothing():
     control = checked.stats["control_coverage"]
     assert set(control) == {"permute", "replace", "fill"}
     assert all(0 < v < 1 for v in control.values())
+    # each control starts where its stage started and can only gain (same rollback rule); relaxing does gain
+    cov = checked.stats["coverage"]
+    assert control["permute"] >= cov["relax"] and control["replace"] >= cov["permute"]
+    assert control["permute"] > cov["relax"] or control["replace"] > cov["permute"]
     timing = checked.stats["timing"]
     assert {"partition", "containment", "verification", "combinatorics", "step", "control"} <= set(timing)
     assert "control" not in plain.stats["timing"] and plain.stats["control_coverage"] == {}
