@@ -166,12 +166,15 @@ def permute(engine, state: TileState, matcher, shrink: float = 0.5, block: int =
     count (``block=0``: one assignment per class, as in the paper).
     """
     changes = {}
-    for part in engine.partitions(state):
-        regions = part.axis.hole_regions(len(part.chart.support))
+    parts = engine.partitions(state)
+    joint = parts[0].axis.adjacency() if parts else np.empty((0, 2), dtype=int)
+    for part, regions in zip(parts, engine.hole_regions(parts)):
         pos = part.pos
         local_of = np.full(len(part.chart.support), -1)
         local_of[pos] = np.arange(len(pos))
-        adj = local_of[part.axis.adjacency()].reshape(-1, 2)
+        adj = joint - part.base
+        adj = adj[((adj >= 0) & (adj < len(local_of))).all(axis=1)]
+        adj = local_of[adj].reshape(-1, 2)
         adj = adj[(adj >= 0).all(axis=1)]
         empty = shapely.is_empty(regions)
         for cls in colour_classes(adj, len(pos)):
@@ -198,8 +201,9 @@ def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: f
     best-matching meta object of the whole set, at its matched orientation.
     """
     changes = {}
-    for part in engine.partitions(state):
-        regions = part.axis.hole_regions(len(part.chart.support))[part.pos]
+    parts = engine.partitions(state)
+    for part, regions in zip(parts, engine.hole_regions(parts)):
+        regions = regions[part.pos]
         tiles = part.chart.tiles
         area = shapely.area(regions)
         ok = area > 0

@@ -113,12 +113,14 @@ class EngineParams:
 
 @dataclass(frozen=True)
 class ChartPartition:
-    """A chart with its tiles' samples and their chordal axis.
+    """A chart with its tiles' samples, and its place in the joint chordal axis of all charts.
 
     ``c2``, ``a2``: chart poses of the chart's support tiles (``frames``:
     the linear maps from each tile's own plane to the chart); ``local``,
     ``owner``: their boundary samples relative to their centres;
     ``pos``: positions of the chart's own tiles within its support.
+    ``axis`` is shared by all charts of a step: chart coordinates are moved
+    by ``shift`` into it, and support tile ``k`` is its label ``base + k``.
     """
 
     chart: object
@@ -129,6 +131,8 @@ class ChartPartition:
     owner: np.ndarray
     axis: object
     pos: np.ndarray
+    base: int
+    shift: np.ndarray
 
 
 @dataclass
@@ -177,22 +181,42 @@ class Engine:
             self.progress.advance(iterations - done)
         return state
 
-    def partitions(self, state: TileState):
-        """The chordal-axis partition of every chart (Algorithm 2, line 4).
+    def partitions(self, state: TileState) -> list[ChartPartition]:
+        """The chordal-axis partition of every chart (Algorithm 2, line 4), all charts in one Delaunay.
 
-        Yields :class:`ChartPartition`; the plane has a single chart.
+        The charts are laid side by side, far enough apart that no chart's own
+        tiles see another chart (a cell is bounded by the support tiles around
+        its tile), and triangulated together: one call instead of one per
+        chart. The plane has a single chart, which keeps its coordinates.
         """
         spacing = self.params.barrier_spacing * float(np.median(self.ring_spacing)) * self.base_size
-        for chart in self.domain.charts(state.centers, state.angles, spacing):
+        charts = self.domain.charts(state.centers, state.angles, spacing)
+        parts = []
+        for chart in charts:
             support = chart.support
             c2, frames = chart.to_chart(state.centers[support], state.angles[support])
             a2 = np.arctan2(frames[:, 1, 0], frames[:, 0, 0])
             local, owner = self._samples(state.shape[support], state.scales[support], frames)
-            points = np.vstack([local + c2[owner], chart.barrier])
-            labels = np.concatenate([owner, np.full(len(chart.barrier), BARRIER)])
-            with self.timer("partition"):
-                axis = chordal_axis(points, labels)
-            yield ChartPartition(chart, c2, a2, frames, local, owner, axis, np.searchsorted(support, chart.tiles))
+            parts.append((chart, c2, a2, frames, local, owner))
+        points = [np.vstack([local + c2[owner], chart.barrier]) for chart, c2, _, _, local, owner in parts]
+        shifts = _side_by_side(points)
+        bases = np.cumsum([0] + [len(p[0].support) for p in parts])
+        labels = [np.concatenate([owner + base, np.full(len(chart.barrier), BARRIER)])
+                  for (chart, _, _, _, _, owner), base in zip(parts, bases)]
+        with self.timer("partition"):
+            axis = chordal_axis(np.vstack([x + d for x, d in zip(points, shifts)]), np.concatenate(labels))
+        return [ChartPartition(chart, c2, a2, frames, local, owner, axis, np.searchsorted(chart.support, chart.tiles),
+                               int(base), shift)
+                for (chart, c2, a2, frames, local, owner), base, shift in zip(parts, bases, shifts)]
+
+    def hole_regions(self, parts: list[ChartPartition]) -> list[np.ndarray]:
+        """Every chart's hole regions (section 6.1) in its own coordinates, one per support tile."""
+        if not parts:
+            return []
+        end = parts[-1].base + len(parts[-1].chart.support)
+        regions = parts[0].axis.hole_regions(end)
+        return [shapely.transform(regions[p.base:p.base + len(p.chart.support)], lambda x, d=p.shift: x - d)
+                for p in parts]
 
     def step(self, state: TileState, barrier: float) -> TileState:
         """One relaxation iteration: partition, contain, cap at the barrier, map back, verify.
@@ -204,7 +228,7 @@ class Engine:
         centers = state.centers.copy()
         angles = state.angles.copy()
         scales = state.scales.copy()
-        parts = list(self.partitions(state))
+        parts = self.partitions(state)
         with self.timer("containment"):
             res = containment.solve(*self._containment_batch(state, parts), rounds=self.params.lp_rounds,
                                     solver=self.params.lp_solver)
@@ -222,36 +246,31 @@ class Engine:
             return self._verified(state, TileState(state.shape, centers, angles, scales))
 
     def _containment_batch(self, state: TileState, parts: list[ChartPartition]) -> tuple:
-        """Arguments of :func:`containment.solve` for the own tiles of every chart, concatenated.
+        """Arguments of :func:`containment.solve` for the own tiles of every chart, in the joint axis.
 
-        Chart ``c``'s tiles are numbered after those of charts ``0..c-1``;
-        each tile's samples and cell edges stay in its chart's coordinates
-        (the containment of a tile only relates its own samples and edges).
+        Chart ``c``'s own tiles are numbered after those of charts ``0..c-1``;
+        samples, centres and cell edges are all in the joint coordinates (the
+        containment of a tile only relates its own samples and edges).
         """
-        local, owner, centers, start, end, label, margin, pairs = ([] for _ in range(8))
-        n_tiles = n_samples = n_edges = 0
-        for part in parts:
-            axis, pos = part.axis, part.pos
-            wanted = np.isin(part.owner, pos)  # optimise only the chart's own tiles, not its neighbours
-            remap = np.full(len(part.chart.support), -1)
-            remap[pos] = np.arange(len(pos))
-            edge_keep = np.isin(axis.label, pos)
-            sample_id = np.full(len(axis.points), -1)
-            sample_id[np.flatnonzero(wanted)] = np.arange(wanted.sum())
-            near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
-            local.append(part.local[wanted])
-            owner.append(remap[part.owner[wanted]] + n_tiles)
-            centers.append(part.c2[pos])
-            start.append(axis.start[edge_keep])
-            end.append(axis.end[edge_keep])
-            label.append(remap[axis.label[edge_keep]] + n_tiles)
-            tiles = part.chart.tiles
-            margin.append(self.params.margin * self.ring_spacing[state.shape[tiles]] * state.scales[tiles])
-            pairs.append(containment.triangle_pairs(near) + [n_samples, n_edges])
-            n_tiles, n_samples, n_edges = n_tiles + len(pos), n_samples + int(wanted.sum()), n_edges + int(edge_keep.sum())
-        local, centers, start, end = (np.vstack(x) for x in (local, centers, start, end))
-        owner, label, margin = (np.concatenate(x) for x in (owner, label, margin))
-        return local, owner, centers, start, end, label, margin, np.vstack(pairs)
+        axis = parts[0].axis
+        own = np.concatenate([p.base + p.pos for p in parts])
+        owner = np.concatenate([p.base + p.owner for p in parts])
+        remap = np.full(parts[-1].base + len(parts[-1].chart.support), -1)
+        remap[own] = np.arange(len(own))
+        wanted = remap[owner] >= 0  # optimise only the charts' own tiles, not their neighbours
+        # joint points: each chart's tile samples, then its barrier samples
+        first = np.cumsum([0] + [len(p.owner) + len(p.chart.barrier) for p in parts])[:-1]
+        sample_at = np.concatenate([f + np.arange(len(p.owner)) for p, f in zip(parts, first)])
+        sample_id = np.full(len(axis.points), -1)
+        sample_id[sample_at[wanted]] = np.arange(wanted.sum())
+        edge_keep = (axis.label >= 0) & (remap[np.maximum(axis.label, 0)] >= 0)
+        near = np.where(axis.near[edge_keep] >= 0, sample_id[np.maximum(axis.near[edge_keep], 0)], -1)
+        tiles = np.concatenate([p.chart.tiles for p in parts])
+        margin = self.params.margin * self.ring_spacing[state.shape[tiles]] * state.scales[tiles]
+        local = np.vstack([p.local for p in parts])[wanted]
+        centers = np.vstack([p.c2[p.pos] + p.shift for p in parts])
+        return (local, remap[owner[wanted]], centers, axis.start[edge_keep], axis.end[edge_keep],
+                remap[axis.label[edge_keep]], margin, containment.triangle_pairs(near))
 
     def chart_polygons(self, part: ChartPartition) -> np.ndarray:
         """Outlines of a chart's support tiles in chart coordinates, ``(m,)`` polygons."""
@@ -450,6 +469,21 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
     }
     return state.to_layout(domain, tiles, method="hu2016", seed=seed if isinstance(seed, int) else None,
                            params={"n": n, "tiles": tiles.name, "stages": list(stages), **asdict(p)}, stats=stats)
+
+
+def _side_by_side(points: list[np.ndarray]) -> list[np.ndarray]:
+    """Translations putting point sets on a square grid of cells with a wide gap; the first stays put.
+
+    Each cell is twice the largest extent of any set, so every set is at
+    least its own width away from the next.
+    """
+    lo = np.array([p.min(axis=0) if len(p) else np.zeros(2) for p in points])
+    hi = np.array([p.max(axis=0) if len(p) else np.zeros(2) for p in points])
+    cell = 2.0 * float((hi - lo).max(initial=0.0)) + 1e-9
+    side = int(np.ceil(np.sqrt(len(points))))
+    k = np.arange(len(points))
+    corner = np.c_[k % side, k // side] * cell
+    return list(corner - lo + lo[0])
 
 
 def _quantiles(x: np.ndarray) -> dict:

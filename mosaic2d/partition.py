@@ -168,8 +168,20 @@ def _group_union(polys: np.ndarray, group: np.ndarray, count: int, union=shapely
     bounds = np.searchsorted(group[order], np.arange(count + 1))
     for i in range(count):
         part = polys[order[bounds[i]:bounds[i + 1]]]
-        out[i] = union(part) if len(part) else shapely.Polygon()
+        out[i] = _union(part, union) if len(part) else shapely.Polygon()
     return out
+
+
+def _union(polys: np.ndarray, union):
+    """``union(polys)``, or the general union where a fast coverage union refuses the input.
+
+    Delaunay triangles of nearly collinear samples (triangulated in float32 by
+    OpenCV) may overlap by rounding; GEOS's coverage union then stops.
+    """
+    try:
+        return union(polys)
+    except shapely.errors.GEOSException:
+        return shapely.union_all(polys)
 
 
 def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:

@@ -80,6 +80,18 @@ class TangentPolygons:
     def __len__(self) -> int:
         return len(self.local)
 
+    def padded(self) -> np.ndarray:
+        """All outlines in their tile frames, ``(n, k, 2)``, shorter ones padded with their last vertex."""
+        k = max((len(p) for p in self.local), default=0)
+        out = np.empty((len(self.local), k, 2))
+        for t, p in enumerate(self.local):
+            out[t, :len(p)], out[t, len(p):] = p, p[-1]
+        return out
+
+    def outlines(self) -> np.ndarray:
+        """Every outline as a shapely polygon in its tile frame, ``(n,)``."""
+        return shapely.polygons(self.padded())
+
     def rings(self) -> list[np.ndarray]:
         """Each outline in 3D, ``(k, 3)``, counter-clockwise seen from its normal."""
         return [c + p[:, :1] * u + p[:, 1:] * v for p, c, u, v in zip(self.local, self.centers, self.u, self.v)]
@@ -103,6 +115,9 @@ class SurfaceDomain:
         Largest angle in degrees between a tile's normal and its chart's normal.
     chart_tiles : int
         Typical number of tiles optimised in one chart (``n / chart_tiles`` seeds).
+    support_reach : float
+        A chart also holds every tile within this many desired sizes of its
+        own tiles: the neighbours that bound their cells.
     """
 
     mesh: trimesh.Trimesh
@@ -111,6 +126,7 @@ class SurfaceDomain:
     adaptive: bool = True
     chart_angle: float = 40.0
     chart_tiles: int = 96
+    support_reach: float = 2.0
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -138,10 +154,10 @@ class SurfaceDomain:
         points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
         keys = [row.tobytes() for row in points]
         memo = self._cache.setdefault("points", {})
+        if len(memo) > 200_000:  # bounded memory; never between finding what is missing and reading it back
+            memo.clear()
         missing = [k for k, key in enumerate(keys) if key not in memo]
         if missing:
-            if len(memo) > 200_000:
-                memo.clear()
             p, face, bary = closest_point(self.mesh, points[missing])
             normal = smooth_normals(self.mesh, face, bary)
             for k, row in enumerate(missing):
@@ -191,7 +207,7 @@ class SurfaceDomain:
         normals, u = self.directions(centers, angles)
         tree = cKDTree(centers)
         # a tile's cell is bounded by tiles about one desired size away: two sizes reach all of them
-        reach = 2.0 * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
+        reach = self.support_reach * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
         charts = []
@@ -317,11 +333,11 @@ class SurfaceDomain:
         ref = normals[seeds]
         for refine in (False, True):
             while True:
-                group, orphan = self._assign(centers, normals, np.array(seeds), ref)
-                if orphan < 0:
+                group, orphans = self._assign(centers, normals, np.array(seeds), ref)
+                if len(orphans) == 0:
                     break
-                seeds.append(orphan)
-                ref = np.vstack([ref, normals[orphan]])
+                seeds.extend(orphans)
+                ref = np.vstack([ref, normals[orphans]])
             if not refine:
                 flip = np.where(np.einsum("ij,ij->i", normals, ref[group]) < 0, -1.0, 1.0)
                 mean = np.zeros_like(ref)
@@ -331,17 +347,31 @@ class SurfaceDomain:
         bounds = np.searchsorted(group[order], np.arange(len(seeds) + 1))
         return [order[bounds[g]:bounds[g + 1]] for g in range(len(seeds)) if bounds[g + 1] > bounds[g]]
 
-    def _assign(self, centers, normals, seeds, ref) -> tuple[np.ndarray, int]:
-        """Each tile's group (nearest of 8 seeds within ``chart_angle``), or the first tile with none."""
+    def _assign(self, centers, normals, seeds, ref) -> tuple[np.ndarray, list[int]]:
+        """Each tile's group (nearest of 8 seeds within ``chart_angle``), and new seeds for the tiles with none.
+
+        The new seeds are orphans picked in index order, each at least half a
+        typical chart's width from the others picked, so that one pass seeds
+        a whole uncovered patch without a reassignment per orphan.
+        """
         k = min(8, len(seeds))
         _, near = cKDTree(centers[seeds]).query(centers, k=k)
         near = near.reshape(len(centers), k)
         cos = np.einsum("ij,ikj->ik", normals, ref[near])
         ok = (np.abs(cos) if not self.orientable else cos) >= np.cos(np.radians(self.chart_angle))
         fine = ok.any(axis=1)
-        if not fine.all():
-            return near[:, 0], int(np.flatnonzero(~fine)[0])
-        return near[np.arange(len(centers)), np.argmax(ok, axis=1)], -1
+        orphans = np.flatnonzero(~fine)
+        if len(orphans) == 0:
+            return near[np.arange(len(centers)), np.argmax(ok, axis=1)], []
+        spacing = 0.5 * float(np.sqrt(self.chart_tiles * self.area / len(centers)))
+        taken = np.zeros(len(orphans), dtype=bool)
+        picked = []
+        tree = cKDTree(centers[orphans])
+        for a in range(len(orphans)):
+            if not taken[a]:
+                picked.append(int(orphans[a]))
+                taken[tree.query_ball_point(centers[orphans[a]], spacing)] = True
+        return near[:, 0], picked
 
     def _to_chart(self, frame: "ChartFrame"):
         """The chart's map: orthogonal projection of centres, and of each tile's axes (its frame)."""
@@ -400,22 +430,22 @@ class SurfaceDomain:
         i, j, cos = i[keep], j[keep], cos[keep]
         sign = np.where(cos < 0, -1.0, 1.0)[:, None]  # a non-orientable mesh may flip a neighbour's normal
         m = _unit(tp.normals[i] + sign * tp.normals[j])
+        flat = tp.padded()
+        xyz = tp.centers[:, None] + flat[..., :1] * tp.u[:, None] + flat[..., 1:] * tp.v[:, None]  # (n, k, 3)
+        # separated along the centre line in the pair plane: disjoint there, no polygon needed
+        d = tp.centers[j] - tp.centers[i]
+        d = _unit(d - np.einsum("ij,ij->i", d, m)[:, None] * m)
+        apart = np.einsum("pkj,pj->pk", xyz[i], d).max(axis=1) < np.einsum("pkj,pj->pk", xyz[j], d).min(axis=1)
+        i, j, m = i[~apart], j[~apart], m[~apart]
         g1 = _unit(tp.u[i] - np.einsum("ij,ij->i", tp.u[i], m)[:, None] * m)
         g2 = np.cross(m, g1)
-        polys = []
-        for side in (i, j):
-            pts = np.vstack([tp.local[t] for t in side]) if len(side) else np.empty((0, 2))
-            counts = np.array([len(tp.local[t]) for t in side], dtype=int)
-            pair = np.repeat(np.arange(len(side)), counts)
-            xyz = tp.centers[side][pair] + pts[:, :1] * tp.u[side][pair] + pts[:, 1:] * tp.v[side][pair]
-            xy = np.c_[np.einsum("ij,ij->i", xyz, g1[pair]), np.einsum("ij,ij->i", xyz, g2[pair])]
-            polys.append(_polygons(xy, counts))
+        polys = [shapely.polygons(np.stack([np.einsum("pkj,pj->pk", xyz[side], g1),
+                                            np.einsum("pkj,pj->pk", xyz[side], g2)], axis=-1))
+                 for side in (i, j)]
         hit = shapely.intersects(polys[0], polys[1])
         area = np.zeros(len(i))
         area[hit] = shapely.area(shapely.intersection(polys[0][hit], polys[1][hit]))
-        tol = AREA_TOLERANCE * float(np.mean([shapely.area(polys[0]).mean(), shapely.area(polys[1]).mean()])) \
-            if len(i) else 0.0
-        bad = area > tol
+        bad = area > AREA_TOLERANCE * float(shapely.area(tp.outlines()).mean())
         return np.c_[i[bad], j[bad]]
 
     def _crossing(self, tp: TangentPolygons) -> np.ndarray:
@@ -434,8 +464,7 @@ class SurfaceDomain:
         xy = np.stack([np.einsum("ikj,ij->ik", rel, tp.u[tile]), np.einsum("ikj,ij->ik", rel, tp.v[tile])], -1)
         tile, xy = tile[near], xy[near]
         lines = shapely.linestrings(xy.reshape(-1, 2), indices=np.repeat(np.arange(len(xy)), 2))
-        polys = np.array([shapely.Polygon(p) for p in tp.local], dtype=object)
-        crossing = shapely.intersects(polys[tile], lines)
+        crossing = shapely.intersects(tp.outlines()[tile], lines)
         return np.unique(tile[crossing])
 
 
@@ -464,14 +493,6 @@ def _lift(d: np.ndarray, n: np.ndarray, nc: np.ndarray) -> np.ndarray:
     The inverse of the orthogonal projection from a tangent plane to the chart plane.
     """
     return d - (np.einsum("ij,ij->i", d, n) / np.einsum("ij,ij->i", n, nc))[:, None] * nc
-
-
-def _polygons(xy: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """Shapely polygons from consecutive rings of ``counts`` points each."""
-    first = np.cumsum(counts) - counts
-    closed = np.insert(xy, np.cumsum(counts), xy[first], axis=0)
-    rings = shapely.linearrings(closed, indices=np.repeat(np.arange(len(counts)), counts + 1))
-    return shapely.polygons(rings)
 
 
 def load_surface(path: str | Path, **options) -> SurfaceDomain:
