@@ -214,7 +214,8 @@ class Engine:
         if not parts:
             return []
         end = parts[-1].base + len(parts[-1].chart.support)
-        regions = parts[0].axis.hole_regions(end)
+        chart = np.repeat(np.arange(len(parts)), [len(p.owner) + len(p.chart.barrier) for p in parts])
+        regions = parts[0].axis.hole_regions(end, group=chart)
         return [shapely.transform(regions[p.base:p.base + len(p.chart.support)], lambda x, d=p.shift: x - d)
                 for p in parts]
 

@@ -76,17 +76,21 @@ class ChordalAxis:
         key = np.unique(e[:, 0] * span + e[:, 1])
         return np.c_[key // span, key % span]
 
-    def hole_regions(self, count: int, short: float = 0.1) -> np.ndarray:
+    def hole_regions(self, count: int, short: float = 0.1, group: np.ndarray | None = None) -> np.ndarray:
         """The vacancy each tile would leave, ``(count,)`` polygons (section 6.1, Fig. 4a).
 
         Region growing over the Delaunay triangles: start from the triangles
         inside tile ``i`` (all three vertices on it) and add the triangle
         across every region-boundary edge, until each boundary edge either
         reaches other tiles (both end points on other tiles or barriers) or
-        is shorter than ``short`` times the average edge length.
+        is shorter than ``short`` times the average edge length. Where the
+        samples come in separate ``group`` s (charts triangulated together),
+        the average is over the edges within a group.
         """
         tri, lab = self.triangles, self.labels
         e = self.edges()
+        if group is not None:
+            e = e[group[e[:, 0]] == group[e[:, 1]]]
         limit = short * float(np.linalg.norm(self.points[e[:, 0]] - self.points[e[:, 1]], axis=1).mean())
         region = _grow_regions(np.asarray(tri, dtype=np.int64), np.asarray(self.neighbors, dtype=np.int64),
                                np.asarray(lab, dtype=np.int64), np.asarray(self.points, dtype=np.float64), limit,
