@@ -25,8 +25,12 @@ import trimesh
 from mosaic2d.domain import load_domain
 from mosaic2d.engine import pack
 from mosaic2d.errors import InputError
+from mosaic2d.fileio import write_atomic
+from mosaic2d.render import encode_png
 from mosaic2d.tilesets import load_tileset
 from surface.domain import SurfaceDomain, load_surface
+from surface.export import tile_colours
+from surface.render import render
 
 from .bench import engine_columns, keep_layout
 from .bench_paper import _seeds
@@ -35,8 +39,8 @@ from .surface import surface_stats
 
 #: name -> (mesh file in DATA/meshes or "flat-square", tile set, n, paper's coverage %, what the paper shows)
 CASES = {
-    "bunny-4753": ("stanford_bunny.obj", "convex", 4753, 88.1, "Fig. 8, bunny, convex set 7(a)"),
     "bunny-2000": ("stanford_bunny.obj", "stones", 2000, None, "issue 8: stones, 85-89% on surfaces (section 7)"),
+    "bunny-4753": ("stanford_bunny.obj", "convex", 4753, 88.1, "Fig. 8, bunny, convex set 7(a)"),
     "double-torus-1530": ("double_torus.obj", "stones", 1530, 86.5, "Fig. 8, double torus, set 7(h)"),
     "bowl-500": ("bowl_hemisphere.obj", "clipart:game-icons/svg", 500, 78.8, "Fig. 8, bowl, fruit clip art"),
     "egg-1000": ("egg_drop.obj", "letters", 1000, 80.1, "Fig. 8, egg, letters"),
@@ -87,6 +91,7 @@ def rows(args) -> list[dict]:
             layout.stats.update(surface_stats(domain, layout))
         layout = runs[0][0]
         path = keep_layout(layout, args.out, name)  # the independent surface check, then stored
+        write_atomic(Path(args.out) / f"{name}.png", encode_png(_picture(domain, layout, tiles)))
         row = {"case": name, "shows": what, "mesh": mesh, "tileset": spec, "tiles": len(layout), "paper_%": paper,
                "coverage_%": _median(100 * r[0].coverage for r in runs)}
         for stage in layout.stats["coverage"]:
@@ -103,6 +108,14 @@ def rows(args) -> list[dict]:
                     "size_ratio_histogram": layout.stats["size_ratio"]["histogram"], "layout": path})
         out.append(row)
     return out
+
+
+def _picture(domain, layout, tiles, size: int = 768) -> np.ndarray:
+    """The run rendered as ``mosaicist surface --png`` renders it (tiles coloured by shape)."""
+    names = {t.name: k for k, t in enumerate(tiles)}
+    colours = tile_colours(np.array([names[t.shape] for t in layout.tiles]), rng=layout.seed)
+    normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)
+    return render(domain.mesh, [t.polygon for t in layout.tiles], colours, normals=normals, size=(size, size))
 
 
 def _median(values) -> float:
