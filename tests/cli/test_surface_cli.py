@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 from functools import partial
 from pathlib import Path
@@ -36,9 +38,6 @@ def run(tmp_path_factory):
 
 
 def _main(argv):
-    import contextlib
-    import io
-
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer):
         code = main(["surface", *argv])

@@ -17,7 +17,7 @@ from shapely.geometry import box
 
 from mosaic2d.domain import load_domain
 from mosaic2d.engine import pack
-from mosaic2d.layout_io import dumps_layout, layout_to_dict
+from mosaic2d.layout_io import dumps_layout, layout_from_dict, layout_to_dict
 from mosaic2d.placement import TileState
 from mosaic2d.tilesets import convex
 from surface.domain import SurfaceDomain, load_surface
@@ -45,11 +45,15 @@ MESHES = {
 }
 
 
-@lru_cache(maxsize=None)
-def packed(name: str, full: bool = False, seed: int = 3):
+def packed(name: str, full: bool = False):
     """``(domain, layout)`` of 40 convex tiles packed on ``MESHES[name]`` (memoised: runs are shared by tests)."""
+    return _packed(name, bool(full))
+
+
+@lru_cache(maxsize=None)
+def _packed(name: str, full: bool):
     domain = SurfaceDomain(MESHES[name](), name=name)
-    return domain, pack(domain, TILES, n=40, seed=seed, **(FULL if full else RELAX))
+    return domain, pack(domain, TILES, n=40, seed=3, **(FULL if full else RELAX))
 
 
 RUNS = [("sphere", False), ("capsule", False), ("grid", False), ("hemisphere", False), ("sphere", True)]
@@ -95,6 +99,30 @@ def overlapping_pairs(layout, rel: float = 1e-6) -> list[tuple[int, int, float]]
             if share > rel:
                 out.append((i, j, share))
     return out
+
+
+def footprint_overlap(name: str, layout, samples: int = 20000) -> float:
+    """Largest share of a tile's footprint that another tile's footprint also covers, from surface samples.
+
+    The footprint of a tile is its projection onto the surface (section 3): a
+    surface point belongs to it when the surface normal line through the point
+    meets the tile (analytic normals of ``MESHES[name]``).
+    """
+    points, _ = trimesh.sample.sample_surface(layout.domain.mesh, samples, seed=0)
+    normal = true_normal(name, points)
+    rings, centers, normals = _tiles(layout)
+    inside = np.zeros((len(rings), len(points)), dtype=bool)
+    for k, (ring, c, n) in enumerate(zip(rings, centers, normals)):
+        radius = np.linalg.norm(ring - c, axis=1).max()
+        cos = normal @ n
+        t = ((c - points) @ n) / np.where(cos > 0.2, cos, np.inf)  # along the normal line to the tile's plane
+        x = points + t[:, None] * normal
+        near = (cos > 0.2) & (np.abs(t) < 0.5 * radius) & (np.linalg.norm(x - c, axis=1) <= radius)
+        axes = _frame(n)
+        xy = (x[near] - c) @ axes.T
+        inside[k, near] = shapely.contains_xy(shapely.Polygon((ring - c) @ axes.T), xy[:, 0], xy[:, 1])
+    double = inside.sum(axis=0) > 1
+    return float(max((inside[k] & double).sum() / max(inside[k].sum(), 1) for k in range(len(rings))))
 
 
 def true_normal(name: str, points: np.ndarray) -> np.ndarray:
@@ -206,6 +234,7 @@ def test_packed_tiles_are_disjoint_planar_tangent_and_on_the_surface(name, full)
     domain, layout = packed(name, full)
     assert len(layout) >= 40 and layout.coverage > (0.6 if full else 0.5)
     assert overlapping_pairs(layout) == []
+    assert footprint_overlap(name, layout) < 0.002
     rings, centers, normals = _tiles(layout)
     radius = np.array([np.linalg.norm(r - c, axis=1).max() for r, c in zip(rings, centers)])
     flat = np.array([np.abs((r - c) @ n).max() for r, c, n in zip(rings, centers, normals)])
@@ -219,7 +248,7 @@ def test_packed_tiles_are_disjoint_planar_tangent_and_on_the_surface(name, full)
 
 
 def test_tiles_stay_inside_an_open_grid_with_a_hole():
-    domain, layout = packed("grid")
+    _, layout = packed("grid")
     square = box(0, 0, 1, 1).difference(box(0.35, 0.35, 0.65, 0.65))  # grid(12, hole=0.3): cells of 1/12
     rings, _, _ = _tiles(layout)
     assert all(np.abs(r[:, 2]).max() < 1e-12 for r in rings)
@@ -229,7 +258,7 @@ def test_tiles_stay_inside_an_open_grid_with_a_hole():
 
 
 def test_tiles_stay_inside_a_hemisphere():
-    domain, layout = packed("hemisphere")
+    _, layout = packed("hemisphere")
     rings, centers, _ = _tiles(layout)
     # the sphere's closest-point projection is radial, so a tile's footprint stays above the equator iff it does
     assert min(r[:, 2].min() for r in rings) > -1e-9
@@ -253,10 +282,10 @@ def test_same_seed_same_layout():
 
 
 @pytest.mark.xfail(raises=shapely.errors.GEOSException, strict=True,
-                   reason="permute's hole regions: coverage_union_all of Delaunay triangles that OpenCV's float32 "
-                          "Subdiv2D left inverted/degenerate in float64 (mosaic2d/partition.py _subdiv)")
+                   reason="bug: permute's hole regions (mosaic2d/partition.py hole_regions) pass zero-area and "
+                          "inverted Delaunay triangles (float32 Subdiv2D on collinear samples) to coverage_union_all")
 def test_full_algorithm_on_a_capsule():
-    domain, layout = packed("capsule", full=True)
+    _, layout = packed("capsule", full=True)
     assert overlapping_pairs(layout) == []
 
 
@@ -301,8 +330,6 @@ def flat(tmp_path):
 
 
 def _check(domain, doc):
-    from mosaic2d.layout_io import layout_from_dict
-
     return domain.check(layout_from_dict(json.loads(json.dumps(doc)), "crafted"))
 
 
