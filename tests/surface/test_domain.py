@@ -56,7 +56,7 @@ def _packed(name: str, full: bool):
     return domain, pack(domain, TILES, n=40, seed=3, **(FULL if full else RELAX))
 
 
-RUNS = [("sphere", False), ("capsule", False), ("grid", False), ("hemisphere", False), ("sphere", True)]
+RUNS = [("sphere", False), ("capsule", False), ("grid", False), ("hemisphere", False), ("sphere", True), ("grid", True)]
 RUN_IDS = [f"{name}-{'full' if full else 'relax'}" for name, full in RUNS]
 
 
@@ -284,8 +284,9 @@ def test_same_seed_same_layout():
 @pytest.mark.xfail(raises=shapely.errors.GEOSException, strict=True,
                    reason="bug: permute's hole regions (mosaic2d/partition.py hole_regions) pass zero-area and "
                           "inverted Delaunay triangles (float32 Subdiv2D on collinear samples) to coverage_union_all")
-def test_full_algorithm_on_a_capsule():
-    _, layout = packed("capsule", full=True)
+@pytest.mark.parametrize("name", ["capsule", "hemisphere"])
+def test_full_algorithm_on_more_surfaces(name):
+    _, layout = packed(name, full=True)
     assert overlapping_pairs(layout) == []
 
 
