@@ -211,9 +211,8 @@ class SurfaceDomain:
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
         charts = []
-        for group in self._groups(centers, normals):
+        for group, nc in zip(*self._groups(centers, normals)):
             o = centers[group].mean(axis=0)
-            nc = _unit(normals[group].sum(axis=0)[None])[0]
             e1 = _unit(np.cross(nc, _AXIS_1 if abs(nc @ _AXIS_1) < 0.9 else _AXIS_2)[None])[0]
             basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
             near = np.unique(np.concatenate([group, *tree.query_ball_point(centers[group], reach[group])]))
@@ -315,14 +314,16 @@ class SurfaceDomain:
         """Which normals face the same way as a reference (either way on a non-orientable mesh)."""
         return (np.abs(cosine) if not self.orientable else cosine) > np.cos(np.radians(70.0))
 
-    def _groups(self, centers, normals) -> list[np.ndarray]:
-        """Tiles grouped around chart seeds, each tile within ``chart_angle`` of its group's normal.
+    def _groups(self, centers, normals) -> tuple[list[np.ndarray], np.ndarray]:
+        """Tiles grouped around chart seeds, and each group's normal, every tile within ``chart_angle`` of it.
 
         Seeds: ``n / chart_tiles`` tiles by farthest-point sampling (from tile
         0, so deterministic). A tile joins the nearest seed whose reference
         normal is close enough to its own, and a tile with none becomes a seed
         itself. The reference normals start as the seed tiles' and are then
-        replaced by the mean normal of each group, and the tiles reassigned.
+        replaced by the mean normal of each group, and the tiles reassigned;
+        a group's chart is the plane of its reference normal, which every
+        tile of the group is checked against.
         """
         n = len(centers)
         seeds = [0]
@@ -345,7 +346,8 @@ class SurfaceDomain:
                 ref = np.where((np.linalg.norm(mean, axis=1) > 0)[:, None], _unit(mean), ref)
         order = np.argsort(group, kind="stable")
         bounds = np.searchsorted(group[order], np.arange(len(seeds) + 1))
-        return [order[bounds[g]:bounds[g + 1]] for g in range(len(seeds)) if bounds[g + 1] > bounds[g]]
+        used = np.flatnonzero(bounds[1:] > bounds[:-1])
+        return [order[bounds[g]:bounds[g + 1]] for g in used], ref[used]
 
     def _assign(self, centers, normals, seeds, ref) -> tuple[np.ndarray, list[int]]:
         """Each tile's group (nearest of 8 seeds within ``chart_angle``), and new seeds for the tiles with none.

@@ -281,11 +281,9 @@ def test_same_seed_same_layout():
     assert doc(c)["tiles"] != doc(a)["tiles"]
 
 
-@pytest.mark.xfail(raises=shapely.errors.GEOSException, strict=True,
-                   reason="bug: permute's hole regions (mosaic2d/partition.py hole_regions) pass zero-area and "
-                          "inverted Delaunay triangles (float32 Subdiv2D on collinear samples) to coverage_union_all")
 @pytest.mark.parametrize("name", ["capsule", "hemisphere"])
 def test_full_algorithm_on_more_surfaces(name):
+    """Curved charts give float32 Delaunay slivers; hole regions still union (partition._union falls back)."""
     _, layout = packed(name, full=True)
     assert overlapping_pairs(layout) == []
 
