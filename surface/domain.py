@@ -268,7 +268,7 @@ class SurfaceDomain:
     def tile_records(self, polygons: TangentPolygons) -> list[dict]:
         return [{"polygon": ring, "normal": n} for ring, n in zip(polygons.rings(), polygons.normals)]
 
-    def check(self, layout) -> LayoutCheck:
+    def check(self, layout, reference=None) -> LayoutCheck:
         """Independent check of a surface layout's tiles, from their stored geometry alone.
 
         Each tile must be a simple planar polygon whose centre lies on the mesh
@@ -276,7 +276,8 @@ class SurfaceDomain:
         their mean normal, and none crosses a barrier (:meth:`conflicts`). The
         outline's in-plane axes are taken from the polygon itself, so nothing
         the engine computed is trusted. Coverage is the polygons' area over the
-        mesh area.
+        mesh area. ``reference`` (meta-object vertices by shape name) makes the
+        pose check independent of the file's own outlines, as in the plane.
         """
         tiles = layout.tiles
         empty = np.empty(0, dtype=int)
@@ -302,7 +303,7 @@ class SurfaceDomain:
         side = np.cross(normals, axis)
         planar = [PlacedTile(t.shape, np.c_[(r - c) @ a, (r - c) @ b], t.scale, 0.0, np.zeros(2))
                   for t, r, c, a, b in zip(tiles, rings, centers, axis, side)]
-        return LayoutCheck(pairs, outside, np.flatnonzero(~(flat & simple)), coverage, pose_mismatches(planar))
+        return LayoutCheck(pairs, outside, np.flatnonzero(~(flat & simple)), coverage, pose_mismatches(planar, reference))
 
     def to_json(self) -> dict:
         """The ``domain`` entry of a layout file."""

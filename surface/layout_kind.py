@@ -37,7 +37,7 @@ def read_surface_domain(doc: dict, source: str):
 def check_surface(doc: dict, source: str, reference=None) -> tuple[int, float, list[str]]:
     """The geometric checks of a surface layout (:meth:`SurfaceDomain.check`)."""
     layout = layout_from_dict(doc, source)
-    report = layout.domain.check(layout)
+    report = layout.domain.check(layout, reference)
     problems = report.problems()
     area = doc["domain"].get("area")
     if area is not None and abs(float(area) - layout.domain.area) > 1e-9 * layout.domain.area:
