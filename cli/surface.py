@@ -37,6 +37,12 @@ def add_args(p):
     p.add_argument("--feature-angle", type=positive_float, default=60.0,
                    help="dihedral angle (degrees) above which an edge is a sharp feature barrier (default %(default)s)")
     p.add_argument("--uniform", action="store_true", help="same desired size everywhere (no curvature sizing)")
+    p.add_argument("--orient", choices=("free", "principal"), default="free",
+                   help="principal: every tile's rotation follows the smoothed principal-curvature direction "
+                        "field (section 7.1); only translation and scale are optimised (default %(default)s)")
+    p.add_argument("--symmetry", type=int, choices=(2, 4), default=4,
+                   help="directions of --orient principal a half (2) or quarter (4) turn apart are the same "
+                        "(4 for square-ish tiles; default %(default)s)")
     p.add_argument("--stages", help="comma-separated prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per barrier phase")
     add_run_args(p)
@@ -65,7 +71,8 @@ def run(args) -> int:
     if args.feature_angle >= 180:
         raise InputError(f"must be below 180 degrees, got {args.feature_angle:g}", "--feature-angle")
     with naming(args.mesh):
-        domain = load_surface(args.mesh, feature_angle=args.feature_angle, adaptive=not args.uniform)
+        domain = load_surface(args.mesh, feature_angle=args.feature_angle, adaptive=not args.uniform,
+                              orient=args.orient, symmetry=args.symmetry)
     with naming(args.tiles):
         tiles = load_tileset(args.tiles)
     n = DEFAULT_TILES if args.n is None and args.tile_size is None else tile_count(domain, args.n, args.tile_size or 1.0)

@@ -132,7 +132,7 @@ def _unique_pairs(pairs: np.ndarray, n_edges: int) -> np.ndarray:
 
 def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.ndarray, end: np.ndarray,
           label: np.ndarray, margin: np.ndarray, pairs: np.ndarray | None = None, max_scale: float = 4.0,
-          rounds: int = 2, solver: str = "active-set") -> Containment:
+          rounds: int = 2, solver: str = "active-set", max_rotation: float = MAX_ROTATION) -> Containment:
     """Largest copy of every tile inside its cell (Eq. 1), all tiles batched.
 
     Parameters
@@ -162,6 +162,10 @@ def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.n
         The LP method: the compiled active-set method centred on the
         optimal face (default), the same left at a vertex of it, or the
         batched interior-point reference (:func:`mosaic2d.lp.batched_lp`).
+    max_rotation : float
+        Bound on ``|theta|`` per solve; 0 keeps every tile's angle (only
+        translation and scale are optimised, as in the anisotropic mode of
+        section 7.1).
 
     Returns
     -------
@@ -173,7 +177,7 @@ def solve(local: np.ndarray, owner: np.ndarray, centers: np.ndarray, start: np.n
         pairs = nearest_pairs(local + centers[owner], owner, start, end, label)
     direction = np.zeros(n)
     for r in range(rounds):
-        x = _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver)
+        x = _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver, max_rotation)
         a, b, t = x[:, 0], x[:, 1], x[:, 2:]
         if r == rounds - 1:
             break
@@ -191,7 +195,7 @@ def _similarity(a, b):
     return np.stack([np.stack([a, -b], -1), np.stack([b, a], -1)], -2)
 
 
-def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver):
+def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direction, n, solver, max_rotation):
     """Solve every tile's LP (Eq. 1 linearised) together; ``(n, 4)`` rows of ``(a, b, t1, t2)``.
 
     Each tile's problem is scaled by its radius ``R`` (translations in units
@@ -201,9 +205,9 @@ def _solve_lp(local, owner, centers, start, end, pairs, margin, max_scale, direc
     radius = np.zeros(n)
     np.maximum.at(radius, owner, np.hypot(local[:, 0], local[:, 1]))
     radius = np.maximum(radius, 1e-12)
-    tan = np.tan(MAX_ROTATION)
+    tan = np.tan(max_rotation)
     reach = 2.0 * max_scale
-    # rotation cone |b| <= a tan(pi/6), and bounds 0 <= a <= S, |b| <= S, |t'| <= reach
+    # rotation cone |b| <= a tan(max_rotation) (b = 0 at 0), and bounds 0 <= a <= S, |b| <= S, |t'| <= reach
     fixed = np.array([[-tan, 1, 0, 0], [-tan, -1, 0, 0], [1, 0, 0, 0], [-1, 0, 0, 0], [0, 1, 0, 0], [0, -1, 0, 0],
                       [0, 0, 1, 0], [0, 0, -1, 0], [0, 0, 0, 1], [0, 0, 0, -1]], dtype=float)
     fixed_h = np.array([0, 0, max_scale, 0, max_scale, max_scale, reach, reach, reach, reach], dtype=float)

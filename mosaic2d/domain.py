@@ -104,6 +104,12 @@ class Domain(Protocol):
         all charts at once, since a surface has many.
         """
 
+    #: True where the domain fixes every tile's angle (:meth:`fixed_angles`): the engine then never rotates tiles.
+    fixes_angles: bool
+
+    def fixed_angles(self, centers: np.ndarray) -> np.ndarray:
+        """The angles a domain that fixes them gives tiles at ``centers`` (asked only if :attr:`fixes_angles`)."""
+
     def blend(self, centers, angles, new_centers, new_angles, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Poses a fraction ``t (n,)`` of the way from each old pose to its new one, on the domain."""
 
@@ -127,6 +133,8 @@ class PlaneDomain:
     geometry: Polygon | MultiPolygon
     name: str = "plane"
     _prepared: object = field(default=None, init=False, repr=False)
+    #: Tiles rotate freely in the plane.
+    fixes_angles = False
 
     def __post_init__(self):
         g = self.geometry

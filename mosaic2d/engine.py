@@ -50,6 +50,11 @@ class EngineParams:
         Initial tiles are this fraction of their desired size (section 5.1: 10%).
     lp_rounds : int
         Containment solves per iteration, updating the ``E_i`` sets in between.
+    max_rotation : float
+        Largest rotation per containment solve (section 5.4: pi/6). 0 keeps
+        every tile at the angle the domain gives it: the anisotropic mode of
+        section 7.1, where a direction field fixes the tiles' rotations
+        and only translation and scale are optimised.
     lp_solver : str
         The containment LP method (:func:`mosaic2d.containment.solve`):
         ``active-set`` (compiled, centred on the optimal face), ``vertex``
@@ -97,6 +102,7 @@ class EngineParams:
     barrier_spacing: float = 0.5
     initial_size: float = 0.1
     lp_rounds: int = 2
+    max_rotation: float = containment.MAX_ROTATION
     lp_solver: str = "active-set"
     alpha: float = 0.002
     relax_shrink: float = 0.85
@@ -232,7 +238,8 @@ class Engine:
         parts = self.partitions(state)
         with self.timer("containment"):
             res = containment.solve(*self._containment_batch(state, parts), rounds=self.params.lp_rounds,
-                                    solver=self.params.lp_solver)
+                                    solver=self.params.lp_solver,
+                                    max_rotation=0.0 if self.domain.fixes_angles else self.params.max_rotation)
         first = np.cumsum([0] + [len(p.pos) for p in parts])
         moved = [(p.c2[p.pos] + res.translation[a:b], p.a2[p.pos] + res.rotation[a:b])
                  for p, a, b in zip(parts, first[:-1], first[1:])]

@@ -87,7 +87,7 @@ def initial_state(domain, tiles: TileSet, n: int, rng: np.random.Generator, shri
     """Initial layout (section 5.1): blue-noise positions, round-robin shapes, tiles at 10% size.
 
     Shapes are taken round-robin from a random permutation of the tile set,
-    orientations are uniform random, and each tile's linear scale is
+    orientations are uniform random (or the domain's, where it fixes them), and each tile's linear scale is
     ``shrink`` times the desired size sqrt(area / n) times the domain's size
     field. Any tile that still overlaps a neighbour or leaves the domain at
     that size is halved until it does not.
@@ -96,6 +96,8 @@ def initial_state(domain, tiles: TileSet, n: int, rng: np.random.Generator, shri
     order = rng.permutation(len(tiles))
     shape = order[np.arange(n) % len(tiles)]
     angles = rng.uniform(-np.pi, np.pi, n)
+    if domain.fixes_angles:
+        angles = domain.fixed_angles(centers)
     desired = np.sqrt(domain.area / n) * domain.size_field(centers)
     state = TileState(shape, centers, angles, shrink * desired)
     for _ in range(20):

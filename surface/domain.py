@@ -46,15 +46,10 @@ from mosaic2d.layout import PlacedTile
 from mosaic2d.metrics import AREA_TOLERANCE, LayoutCheck, pose_mismatches
 
 from .barriers import barrier_segments, sample_segments
-from .mesh import closest_point, interpolate, load_mesh, smooth_normals
+from .directions import AXIS_1, AXIS_2, direction_field, field_angles, tangent_frames
+from .mesh import closest_point, interpolate, load_mesh, smooth_normals, vertex_normals
 from .sampling import initial_points
 from .sizing import desired_tile_size
-
-#: A fixed, generic direction; a tile's reference frame is its projection onto
-#: the tangent plane (``_AXIS_2`` where the normal is nearly parallel to it).
-_AXIS_1 = np.array([0.267, 0.535, 0.802])
-_AXIS_2 = np.array([0.872, -0.218, 0.436])
-
 
 @dataclass(frozen=True)
 class TangentPolygons:
@@ -118,6 +113,13 @@ class SurfaceDomain:
     support_reach : float
         A chart also holds every tile within this many desired sizes of its
         own tiles: the neighbours that bound their cells.
+    orient : {"free", "principal"}
+        ``principal``: every tile's rotation is fixed to a smoothed
+        principal-curvature direction field (section 7.1, Fig. 12;
+        :mod:`surface.directions`) and the engine optimises only translation
+        and scale.
+    symmetry : int
+        The field's N: 4 for square-ish tiles, 2 for elongated ones.
     """
 
     mesh: trimesh.Trimesh
@@ -127,6 +129,8 @@ class SurfaceDomain:
     chart_angle: float = 40.0
     chart_tiles: int = 96
     support_reach: float = 2.0
+    orient: str = "free"
+    symmetry: int = 4
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -143,6 +147,11 @@ class SurfaceDomain:
         z = float(np.sum(mesh.area_faces * (dts[mesh.faces] ** -2.0).mean(axis=1)))
         self.vertex_size = dts * np.sqrt(z / self.area)
         self._face_tree = cKDTree(mesh.triangles_center)
+        if self.orient not in ("free", "principal"):
+            raise ValueError(f"orient must be 'free' or 'principal', got {self.orient!r}")
+        self.fixes_angles = self.orient == "principal"
+        if self.fixes_angles:
+            self._field = direction_field(mesh, vertex_normals(mesh), self.symmetry)
 
     # -- locating points -----------------------------------------------------
     def locate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -171,9 +180,13 @@ class SurfaceDomain:
     def frames(self, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unit normal and reference tangent frame ``(n, f1, f2)`` at surface points, each ``(m, 3)``."""
         _, _, _, n = self.locate(centers)
-        axis = np.where((np.abs(n @ _AXIS_1) < 0.9)[:, None], _AXIS_1, _AXIS_2)
-        f1 = _unit(axis - np.einsum("ij,ij->i", axis, n)[:, None] * n)
-        return n, f1, np.cross(n, f1)
+        return (n, *tangent_frames(n))
+
+    def fixed_angles(self, centers: np.ndarray) -> np.ndarray:
+        """The direction field's angle at surface points in their reference frames (``orient="principal"``)."""
+        _, face, bary, n = self.locate(centers)
+        f1, f2 = tangent_frames(n)
+        return field_angles(*self._field, self.mesh.faces[face], bary, f1, f2, self.symmetry)
 
     def directions(self, centers: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Normals and the tangent direction of each tile's x axis, ``(m, 3)`` each."""
@@ -213,7 +226,7 @@ class SurfaceDomain:
         charts = []
         for group, nc in zip(*self._groups(centers, normals)):
             o = centers[group].mean(axis=0)
-            e1 = _unit(np.cross(nc, _AXIS_1 if abs(nc @ _AXIS_1) < 0.9 else _AXIS_2)[None])[0]
+            e1 = _unit(np.cross(nc, AXIS_1 if abs(nc @ AXIS_1) < 0.9 else AXIS_2)[None])[0]
             basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
             near = np.unique(np.concatenate([group, *tree.query_ball_point(centers[group], reach[group])]))
             support = near[self._facing(normals[near] @ nc) | np.isin(near, group)]
@@ -237,6 +250,8 @@ class SurfaceDomain:
         o, nc, basis = (np.stack([getattr(x, k) for x in f])[chart] for k in ("origin", "normal", "basis"))
         h = np.concatenate([x.heights[x.tree.query(np.asarray(c).reshape(-1, 2))[1]] for x, c in zip(f, centers2d)])
         p, angles = self._unproject(o, nc, basis, c2, a2, o + np.einsum("ij,ijk->ik", c2, basis) + h[:, None] * nc)
+        if self.fixes_angles:
+            angles = self.fixed_angles(p)
         cuts = np.cumsum(counts)[:-1]
         return list(zip(np.split(p, cuts), np.split(angles, cuts)))
 
@@ -263,7 +278,7 @@ class SurfaceDomain:
         n = self.frames(p)[0]
         u = (1 - t)[:, None] * u0 + t[:, None] * u1
         u = _unit(u - np.einsum("ij,ij->i", u, n)[:, None] * n)
-        return p, self.angles_of(p, u)
+        return p, self.fixed_angles(p) if self.fixes_angles else self.angles_of(p, u)
 
     def tile_records(self, polygons: TangentPolygons) -> list[dict]:
         return [{"polygon": ring, "normal": n} for ring, n in zip(polygons.rings(), polygons.normals)]
@@ -308,7 +323,7 @@ class SurfaceDomain:
     def to_json(self) -> dict:
         """The ``domain`` entry of a layout file."""
         return {"kind": "surface", "mesh": self.name, "area": self.area, "feature_angle": self.feature_angle,
-                "adaptive": self.adaptive}
+                "adaptive": self.adaptive, "orient": self.orient, "symmetry": self.symmetry}
 
     # -- internals -------------------------------------------------------------
     def _facing(self, cosine: np.ndarray) -> np.ndarray:

@@ -29,7 +29,11 @@ def read_surface_domain(doc: dict, source: str):
     angle = doc.get("feature_angle", 60.0)
     if isinstance(angle, bool) or not isinstance(angle, (int, float)):
         raise InputError("field 'feature_angle' must be a number", source)
-    domain = load_surface(path, feature_angle=float(angle), adaptive=bool(doc.get("adaptive", True)))
+    orient, symmetry = doc.get("orient", "free"), doc.get("symmetry", 4)
+    if orient not in ("free", "principal") or symmetry not in (2, 4):
+        raise InputError("fields 'orient' and 'symmetry' must be free|principal and 2|4", source)
+    domain = load_surface(path, feature_angle=float(angle), adaptive=bool(doc.get("adaptive", True)),
+                          orient=orient, symmetry=int(symmetry))
     domain.name = mesh
     return domain
 

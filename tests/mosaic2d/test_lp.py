@@ -141,3 +141,35 @@ def test_same_layout_whatever_the_thread_count():
         assert proc.returncode == 0, proc.stderr
         out.append(proc.stdout.strip())
     assert out[0] == out[1]
+
+
+def test_fixed_rotation_lps_agree_with_highs_and_keep_every_angle(monkeypatch):
+    """``max_rotation=0`` (the anisotropic mode): b = 0 at the optimum, which matches HiGHS, and angles stay put."""
+    from mosaic2d.domain import rectangle
+    from mosaic2d.engine import pack
+    from mosaic2d.placement import initial_state
+    from mosaic2d.tilesets import convex
+
+    dumped = []
+
+    def spy(G, h, offsets, c, x0, centre=True):
+        x = active_set_lp(G, h, offsets, c, x0, centre)
+        dumped.append((G.copy(), h.copy(), offsets.copy(), c.copy(), x.copy()))
+        return x
+
+    monkeypatch.setattr(containment, "active_set_lp", spy)
+    domain, tiles = rectangle(8, 6), convex(20, seed=3)
+    fixed = pack(domain, tiles, n=48, seed=4, stages="relax", barriers=(0.5, 1.0), iterations=2, relax_cycles=0,
+                 max_rotation=0.0)
+    start = initial_state(domain, tiles, 48, np.random.default_rng(4))
+    np.testing.assert_allclose([t.angle for t in fixed.tiles], start.angles, atol=1e-12)
+    checked = 0
+    for G, h, offsets, c, x in dumped[::2]:
+        assert np.abs(x[:, 1]).max() < 1e-9  # no rotation
+        for i in range(0, len(c), 5):
+            Gi, hi = G[offsets[i]:offsets[i + 1]], h[offsets[i]:offsets[i + 1]]
+            ref = _highs(c[i], Gi, hi)
+            assert abs(c[i] @ x[i] - ref) < 1e-6 * (1 + abs(ref))
+            assert (Gi @ x[i] - hi).max() < 1e-7
+            checked += 1
+    assert checked > 20

@@ -18,6 +18,7 @@ from shapely.geometry import box
 from mosaic2d.domain import load_domain
 from mosaic2d.engine import pack
 from mosaic2d.layout_io import dumps_layout, layout_from_dict, layout_to_dict
+from mosaic2d.metrics import validate
 from mosaic2d.placement import TileState
 from mosaic2d.tilesets import convex
 from surface.domain import SurfaceDomain, load_surface
@@ -391,3 +392,21 @@ def test_crafted_tile_across_a_sharp_feature_is_caught(tmp_path):
     report = _check(domain, _doc(domain, _state(centers)))
     assert report.outside.tolist() == [1] and len(report.overlaps) == 0
     assert report.mismatched.tolist() == [] and report.invalid.tolist() == []
+
+
+def test_principal_orientation_fixes_every_tile_to_the_curvature_field():
+    """``orient="principal"`` (section 7.1): on a torus every tile's axis runs along a meridian or a parallel."""
+    mesh = trimesh.creation.torus(major_radius=3.0, minor_radius=1.0, major_sections=48, minor_sections=24)
+    domain = SurfaceDomain(mesh, orient="principal")
+    layout = pack(domain, TILES, n=60, seed=1, stages="relax", iterations=2, relax_cycles=0)
+    validate(layout)
+    centers = np.array([t.center for t in layout.tiles])
+    angles = np.array([t.angle for t in layout.tiles])
+    np.testing.assert_allclose(angles, domain.fixed_angles(centers), atol=1e-9)  # the field, nothing else
+    _, u = domain.directions(centers, angles)
+    parallel = np.c_[-centers[:, 1], centers[:, 0], np.zeros(len(centers))]
+    parallel /= np.linalg.norm(parallel, axis=1, keepdims=True)
+    off = np.degrees(np.arccos(np.minimum(1.0, np.abs(np.einsum("ij,ij->i", u, parallel)))))
+    quarter = np.minimum(off, 90.0 - off)  # 4-fold: along a parallel or a meridian
+    assert np.median(quarter) < 1.5 and quarter.max() < 6.0  # principal directions of a triangulation: ~2 deg off
+    assert json.loads(dumps_layout(layout))["domain"]["orient"] == "principal"  # recorded, and read back by check
