@@ -15,7 +15,8 @@ import statistics
 import time
 from pathlib import Path
 
-from mosaic2d.fileio import write_atomic
+from mosaic2d.errors import InputError
+from mosaic2d.fileio import check_writable, write_atomic
 from mosaic2d.layout_io import write_layout
 from mosaic2d.metrics import validate
 from mosaic2d.timing import peak_memory_mb
@@ -103,12 +104,16 @@ def format_table(rows: list[dict]) -> str:
 
 def run(args) -> int:
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("is a file, expected a folder", args.out)
+    target = check_writable(args.json) if args.json else None  # checked before the (long) runs
     out.mkdir(parents=True, exist_ok=True)
+    target = target or check_writable(out / "report.json")
     args.out = out
     rows = importlib.import_module(f"cli.bench_{args.suite}").rows(args)
     report = {"suite": args.suite, "repeat": args.repeat, "rows": rows}
-    write_atomic(args.json or out / "report.json", json.dumps(report, indent=1))
+    write_atomic(target, json.dumps(report, indent=1))
     say(format_table(rows))
-    say(f"report: {args.json or out / 'report.json'}")
+    say(f"report: {target}")
     return 0
 

@@ -13,16 +13,19 @@ import pytest
 from cli.main import main
 
 FAST = ["--domain", "rect:3x3", "--tiles", "convex:5", "--n", "4", "--stages", "relax", "--iterations", "1", "--quiet"]
+QUICK_BENCH = ["--tiles", "convex", "--n", "4", "--repeat", "1", "--out", "{t}/b"]
 
 
 @pytest.fixture
 def files(tmp_path) -> dict[str, Path]:
-    """Inputs: a picture, a truncated PNG and JPEG, a folder named like a file, malformed domain JSON."""
+    """Inputs: a picture, a truncated PNG and JPEG, a folder named like a file, malformed domain JSON, meshes."""
     img = np.zeros((40, 48, 3), np.uint8)
     img[:, 24:] = (30, 200, 90)
     cv2.circle(img, (24, 20), 12, (250, 250, 250), -1)
     out = {"picture": tmp_path / "pic.png", "truncated_png": tmp_path / "cut.png", "truncated_jpg": tmp_path / "cut.jpg",
-           "folder": tmp_path / "folder.png", "bow": tmp_path / "bow.json", "no_exterior": tmp_path / "noext.json"}
+           "folder": tmp_path / "folder.png", "bow": tmp_path / "bow.json", "no_exterior": tmp_path / "noext.json",
+           "cube": tmp_path / "cube.obj", "point_cloud": tmp_path / "points.obj", "truncated_glb": tmp_path / "cut.glb",
+           "glb_folder": tmp_path / "folder.glb"}
     cv2.imwrite(str(out["picture"]), img)
     data = out["picture"].read_bytes()
     out["truncated_png"].write_bytes(data[:len(data) - 20])
@@ -31,6 +34,13 @@ def files(tmp_path) -> dict[str, Path]:
     out["folder"].mkdir()
     out["bow"].write_text(json.dumps({"exterior": [[0, 0], [2, 2], [2, 0], [0, 2]]}))
     out["no_exterior"].write_text(json.dumps({"polygon": {"holes": []}}))
+    corners = [(x, y, z) for z in (0, 1) for y in (0, 1) for x in (0, 1)]
+    faces = [(1, 4, 2), (1, 3, 4), (5, 6, 8), (5, 8, 7), (1, 2, 6), (1, 6, 5),
+             (2, 4, 8), (2, 8, 6), (4, 3, 7), (4, 7, 8), (3, 1, 5), (3, 5, 7)]
+    out["cube"].write_text("".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+    out["point_cloud"].write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    out["truncated_glb"].write_bytes(b"glTF\x02\x00\x00\x00")
+    out["glb_folder"].mkdir()
     return out
 
 
@@ -45,7 +55,7 @@ def unwritable_folder(tmp_path: Path) -> Path:
 
 
 def outputs_in(folder: Path) -> list[str]:
-    return sorted(p.name for p in folder.iterdir() if p.suffix in (".svg", ".png", ".json", ".tmp", ".bak"))
+    return sorted(p.name for p in folder.iterdir() if p.suffix in (".svg", ".png", ".json", ".glb", ".tmp", ".bak", ".probe"))
 
 
 CASES = {
@@ -70,6 +80,9 @@ CASES = {
     "png-folder-missing": (["pack", *FAST, "--png", "{t}/nodir/o.png"], "does not exist"),
     "tiles-folder-missing": (["tiles", "convex:3", "-o", "{t}/nodir/x.png"], "output folder {t}/nodir does not exist"),
     "classic-folder-missing": (["classic", "{picture}", "-o", "{t}/nodir/x.png"], "does not exist"),
+    "classic-output-is-a-folder": (["classic", "{picture}", "-o", "{folder}"], "is a folder, expected an output file name"),
+    "classic-output-read-only": (["classic", "{picture}", "-o", "{ro}/x.png"], "cannot write in folder {ro}"),
+    "demo-out-read-only": (["demo", "--out", "{ro}/demo"], "cannot write in folder {ro}"),
     "output-is-a-folder": (["pack", *FAST, "-o", "{folder}"], "{folder}: is a folder, expected an output file name"),
     "tiles-output-is-a-folder": (["tiles", "convex:3", "-o", "{folder}"], "is a folder, expected an output file name"),
     "output-read-only": (["pack", *FAST, "-o", "{ro}/o.svg"], "cannot write in folder {ro}"),
@@ -90,6 +103,25 @@ CASES = {
     "stages-for-a-baseline": (["pack", "--method", "fritzsche", "--stages", "relax", "-o", "{t}/o.svg"],
                               "--stages: --stages applies to --method hu2016 only"),
     "unknown-subcommand": (["nonsense"], "invalid choice: 'nonsense'"),
+    "bench-report-folder-missing": (["bench", "pack", *QUICK_BENCH, "--json", "{t}/nodir/r.json"],
+                                    "output folder {t}/nodir does not exist"),
+    "bench-report-read-only": (["bench", "pack", *QUICK_BENCH, "--json", "{ro}/r.json"], "cannot write in folder {ro}"),
+    "bench-out-is-a-file": (["bench", "pack", "--out", "{bow}"], "{bow}: is a file, expected a folder"),
+    "surface-mesh-is-a-folder": (["surface", "{glb_folder}", "--json", "{t}/o.json"], "{glb_folder}: is a folder"),
+    "surface-missing-mesh": (["surface", "{t}/none.obj", "--json", "{t}/o.json"], "{t}/none.obj: no such file"),
+    "surface-mesh-without-faces": (["surface", "{point_cloud}", "--json", "{t}/o.json"], "the mesh has no faces"),
+    "surface-truncated-glb": (["surface", "{truncated_glb}", "--json", "{t}/o.json"], "{truncated_glb}: not a readable"),
+    "surface-output-folder-missing": (["surface", "{cube}", "-o", "{t}/nodir/o.glb"], "output folder {t}/nodir does not exist"),
+    "surface-output-is-a-folder": (["surface", "{cube}", "-o", "{glb_folder}"], "is a folder, expected an output file name"),
+    "surface-output-read-only": (["surface", "{cube}", "--json", "{ro}/o.json"], "cannot write in folder {ro}"),
+    "surface-output-kind-unknown": (["surface", "{cube}", "-o", "{t}/o.png"], "{t}/o.png: must end in .glb"),
+    "surface-n-exhausts-memory": (["surface", "{cube}", "--n", "10000000", "--json", "{t}/o.json"],
+                                  "--n: 10000000 tiles would need about"),
+    "surface-n-negative": (["surface", "{cube}", "--n", "-1"], "argument --n: must be > 0, got -1"),
+    "surface-feature-angle-180": (["surface", "{cube}", "--feature-angle", "180", "--json", "{t}/o.json"],
+                                  "--feature-angle: must be below 180 degrees"),
+    "surface-tiles-is-a-folder": (["surface", "{cube}", "--tiles", "stones:{folder}", "--json", "{t}/o.json"],
+                                  "{folder}: is a folder, expected a file"),
 }
 
 
@@ -107,7 +139,7 @@ def test_bad_input_gives_one_line_exit_2_and_no_output(tmp_path, files, capfd, c
     assert expected.format(**names) in lines[0]
     assert "Traceback" not in err and "Error:" not in lines[0].replace("error:", "")
     assert outputs_in(tmp_path) == before
-    assert not (tmp_path / "demo").exists()
+    assert not (tmp_path / "demo").exists() and not (tmp_path / "b").exists()
 
 
 def test_a_mask_domain_without_tile_size_gets_400_tiles(files):

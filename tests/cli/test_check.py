@@ -42,26 +42,6 @@ def test_a_committed_layout_matches_its_tile_set(capsys):
     assert code == 1 and "tiles whose polygon disagrees" in lines[0]
 
 
-def claims_n_tiles(doc):
-    doc["n_tiles"] += 1
-    return doc
-
-
-def claims_coverage(doc):
-    doc["coverage"] += 0.001
-    return doc
-
-
-def claims_stage_coverage(doc):
-    doc["stats"]["coverage"]["relax"] -= 0.01
-    return doc
-
-
-def claims_domain_area(doc):
-    doc["domain"]["area"] = 10.0
-    return doc
-
-
 FAILS = {
     "overlapping": "1 overlapping tile pairs (first: [0, 1])",
     "duplicated": "duplicated tiles",
@@ -74,12 +54,17 @@ FAILS = {
     "coverage": "claimed coverage 30.3500% differs from the recomputed 30.2500%",
     "stage_coverage": "stats coverage after stage 'relax' 29.2500% differs from the recomputed 30.2500%",
     "domain_area": "domain area is 9, the file says 10.0",
+    "stats_n_tiles": "stats n_tiles says 10, the file has 9 tiles",
+    "last_stage_coverage": "stats coverage after stage 'fill' 29.2500% differs from the recomputed 30.2500%",
 }
 CLAIMS = {
     "n_tiles": lambda d: {**d, "n_tiles": d["n_tiles"] + 1},
     "coverage": lambda d: {**d, "coverage": d["coverage"] + 0.001},
     "stage_coverage": lambda d: {**d, "stats": {"coverage": {"relax": d["coverage"] - 0.01}}},
     "domain_area": lambda d: {**d, "domain": {**d["domain"], "area": 10.0}},
+    "stats_n_tiles": lambda d: {**d, "stats": {**d["stats"], "n_tiles": d["n_tiles"] + 1}},
+    # the last stage is the one the tiles are from; an earlier stage's coverage may differ
+    "last_stage_coverage": lambda d: {**d, "stats": {"coverage": {"relax": d["coverage"], "fill": d["coverage"] - 0.01}}},
 }
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -83,3 +85,24 @@ def test_touching_tiles_are_not_an_overlap():
     polys = np.array([box(0, 0, 1, 1), box(1, 0, 2, 1), box(0, 1, 1, 2)], dtype=object)
     report = check_polygons(polys, PlaneDomain(box(0, 0, 2, 2)))
     assert report.ok and report.coverage == pytest.approx(0.75)
+
+
+def test_containment_tolerates_rounding_but_not_a_sliver_outside(grid_doc, crafted):
+    tile = grid_doc["tiles"][0]
+    left = min(x for x, _ in tile["polygon"])
+    for poke, outside in ((1e-12, []), (1e-3, [0])):  # a 1e-3 poke leaves about 2e-5 of the tile outside
+        doc = copy.deepcopy(grid_doc)
+        doc["tiles"][0] = crafted.shifted(tile, -left - poke, 0.0)
+        assert check_layout(layout_from_dict(doc)).outside.tolist() == outside
+
+
+@pytest.mark.parametrize("claim", ["scale", "center"])
+def test_a_claim_wrong_for_every_tile_alike_is_found_without_the_tile_set(grid_doc, claim):
+    # siblings agree with each other, so only the meta objects' unit area and centroid at the origin tell
+    for t in grid_doc["tiles"]:
+        if claim == "scale":
+            t["scale"] *= 1.01
+        else:
+            a = t["angle"]
+            t["center"] = (np.asarray(t["center"]) + 0.01 * t["scale"] * np.array([np.cos(a), np.sin(a)])).tolist()
+    assert pose_mismatches(layout_from_dict(grid_doc).tiles).tolist() == list(range(9))
