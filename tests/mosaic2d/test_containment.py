@@ -69,3 +69,15 @@ def test_nearest_pairs_match_only_own_tile():
     end = np.array([[0.3, 1.0], [1.0, 1.0]])
     pairs = nearest_pairs(samples, owner, start, end, np.array([0, 1]))
     assert set(map(tuple, pairs)) == {(0, 0), (2, 1)}
+
+
+def test_a_tile_with_room_to_slide_ends_in_the_middle_of_its_room():
+    # a square half the height of a 3x1 cell grows to the full height, then is free only along x:
+    # the default solver ends in the centre of that optimal face, not at one end of it (section 5.4)
+    square = resample_ring(np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]), 32) * 0.5
+    start, end = container_edges(box(0, 0, 3, 1), 0.05)
+    res = solve(square, np.zeros(len(square), dtype=int), np.array([[0.5, 0.5]]), start, end,
+                np.zeros(len(start), dtype=int), np.array([0.0]))
+    assert res.scale[0] == pytest.approx(2.0)
+    assert 0.5 + res.translation[0, 0] == pytest.approx(1.5, abs=0.05)
+    assert res.translation[0, 1] == pytest.approx(0.0, abs=1e-6)

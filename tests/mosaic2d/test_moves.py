@@ -107,3 +107,26 @@ def test_algorithm_1_fills_holes():
     after = pack(THREE_UNITS, TILES, n=2, seed=0, stages="fill", **QUICK)
     assert len(before) == 2 and len(after) == 3
     assert after.coverage > before.coverage + 0.2
+
+
+def test_a_round_that_lowers_coverage_is_rolled_back(monkeypatch):
+    """Section 4's back-tracking: a permutation putting both shapes in the wrong slots is undone."""
+    def wrong_slots(engine, s, matcher, **options):
+        return state([BOX, BAR], s.centers, np.full(2, 0.3))
+
+    monkeypatch.setattr(combinatorics, "permute", wrong_slots)
+    engine = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(**QUICK))
+    right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
+    final, coverage = engine.synthesize(right, ("relax", "permute"))
+    assert engine.round_gains["permute"][0] < -0.2  # the move did lower coverage ...
+    assert final.shape.tolist() == [BAR, BOX] and coverage["permute"] == coverage["relax"]  # ... and was undone
+
+
+def test_permutation_assigns_each_colour_class_over_its_own_tiles(monkeypatch):
+    """Three long-and-square slot pairs, every shape in the wrong slot, one colour class per pair."""
+    x = 7.0 * np.arange(3)
+    domain = PlaneDomain(MultiPolygon([b for i in x for b in (box(i, 0, i + 4, 1), box(i + 1, 3, i + 3, 5))]))
+    start = state([BOX, BAR] * 3, [c for i in x for c in ([i + 2, 0.5], [i + 2, 4])], [0.9] * 6)
+    monkeypatch.setattr(combinatorics, "colour_classes", lambda pairs, n: [np.arange(k, k + 2) for k in range(0, n, 2)])
+    moved = combinatorics.permute(Engine(domain, TILES, 6, EngineParams()), start, ShapeMatcher(TILES))
+    assert moved.shape.tolist() == [BAR, BOX] * 3
