@@ -115,3 +115,15 @@ def test_hole_region_growing_matches_the_set_iteration():
     holes = axis.hole_regions(25)
     inside = shapely.area(shapely.intersection(holes, polys)) / shapely.area(polys)
     assert inside.min() > 0.999  # a tile's vacancy contains the tile
+
+
+def test_adjacency_is_every_pair_of_tiles_joined_by_a_delaunay_edge():
+    axis, _, _ = _configuration(convex(10, seed=4), 25, 2.0, 5)
+    joined = set()
+    for t in axis.triangles:
+        for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+            i, j = sorted((int(axis.labels[a]), int(axis.labels[b])))
+            if i != j and i >= 0:
+                joined.add((i, j))
+    assert len(joined) > 25  # tiles have several neighbours each
+    assert {tuple(p) for p in axis.adjacency().tolist()} == joined
