@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from cli.main import main
+from mosaic2d.engine import Engine
 
 FAST = ["--domain", "rect:3x3", "--tiles", "convex:5", "--n", "4", "--stages", "relax", "--iterations", "1", "--quiet"]
 QUICK_BENCH = ["--tiles", "convex", "--n", "4", "--repeat", "1", "--out", "{t}/b"]
@@ -52,6 +53,10 @@ def unwritable_folder(tmp_path: Path) -> Path:
         ro.chmod(0o555)
         return ro
     return Path("/proc/self")
+
+
+def refuse_to_start(engine):
+    raise AssertionError("the engine started on bad input")
 
 
 def outputs_in(folder: Path) -> list[str]:
@@ -126,8 +131,10 @@ CASES = {
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_bad_input_gives_one_line_exit_2_and_no_output(tmp_path, files, capfd, case):
+def test_bad_input_gives_one_line_exit_2_and_no_output(tmp_path, files, capfd, monkeypatch, case):
     argv, expected = CASES[case]
+    # refused before the work: were a check broken, the engine must not start (--n 10000000 would take 14 GB)
+    monkeypatch.setattr(Engine, "__post_init__", refuse_to_start)
     names = {"t": str(tmp_path), "ro": str(unwritable_folder(tmp_path)), **{k: str(v) for k, v in files.items()}}
     argv = [a.format(**names) for a in argv]
     before = outputs_in(tmp_path)
