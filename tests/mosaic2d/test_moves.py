@@ -109,17 +109,30 @@ def test_algorithm_1_fills_holes():
     assert after.coverage > before.coverage + 0.2
 
 
-def test_a_round_that_lowers_coverage_is_rolled_back(monkeypatch):
-    """Section 4's back-tracking: a permutation putting both shapes in the wrong slots is undone."""
-    def wrong_slots(engine, s, matcher, **options):
+@pytest.mark.parametrize("stage", ["permute", "replace", "fill"])
+def test_a_move_that_lowers_coverage_is_rolled_back(monkeypatch, stage):
+    """Section 4's back-tracking: a move putting both shapes in the wrong slots is undone."""
+    def wrong_slots(engine, s, *args, **options):
         return state([BOX, BAR], s.centers, np.full(2, 0.3))
 
-    monkeypatch.setattr(combinatorics, "permute", wrong_slots)
+    for name, function in (("permute", "permute"), ("replace", "replace"), ("fill", "fill_holes")):
+        monkeypatch.setattr(combinatorics, function, wrong_slots if name == stage else lambda engine, s, *a, **k: s)
     engine = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(**QUICK))
     right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
-    final, coverage = engine.synthesize(right, ("relax", "permute"))
-    assert engine.round_gains["permute"][0] < -0.2  # the move did lower coverage ...
-    assert final.shape.tolist() == [BAR, BOX] and coverage["permute"] == coverage["relax"]  # ... and was undone
+    final, coverage = engine.synthesize(right, ("relax", "permute", "replace", "fill"))
+    before = list(coverage.values())[list(coverage).index(stage) - 1]
+    harmed = engine.coverage(engine.relax(wrong_slots(engine, final), barriers=(1.0,), iterations=3))
+    assert harmed < before - 0.2  # the move does lower coverage ...
+    assert final.shape.tolist() == [BAR, BOX] and coverage[stage] == before  # ... and is undone
+
+
+def test_a_relaxation_cycle_that_lowers_coverage_is_rolled_back(monkeypatch):
+    right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
+    plain = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(iterations=3, relax_cycles=0)).synthesize(right, ("relax",))
+    monkeypatch.setattr(Engine, "shrink_relax", lambda engine, s, name="": s.with_(scales=0.5 * s.scales))
+    cycled = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(iterations=3, relax_cycles=2)).synthesize(right, ("relax",))
+    assert cycled[1]["relax"] == plain[1]["relax"] > 0.5
+    np.testing.assert_array_equal(cycled[0].scales, plain[0].scales)
 
 
 def test_permutation_assigns_each_colour_class_over_its_own_tiles(monkeypatch):
