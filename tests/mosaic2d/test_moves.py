@@ -107,3 +107,39 @@ def test_algorithm_1_fills_holes():
     after = pack(THREE_UNITS, TILES, n=2, seed=0, stages="fill", **QUICK)
     assert len(before) == 2 and len(after) == 3
     assert after.coverage > before.coverage + 0.2
+
+
+@pytest.mark.parametrize("stage", ["permute", "replace", "fill"])
+def test_a_move_that_lowers_coverage_is_rolled_back(monkeypatch, stage):
+    """Section 4's back-tracking: a move putting both shapes in the wrong slots is undone."""
+    def wrong_slots(engine, s, *args, **options):
+        return state([BOX, BAR], s.centers, np.full(2, 0.3))
+
+    for name, function in (("permute", "permute"), ("replace", "replace"), ("fill", "fill_holes")):
+        monkeypatch.setattr(combinatorics, function, wrong_slots if name == stage else lambda engine, s, *a, **k: s)
+    engine = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(**QUICK))
+    right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
+    final, coverage = engine.synthesize(right, ("relax", "permute", "replace", "fill"))
+    before = list(coverage.values())[list(coverage).index(stage) - 1]
+    harmed = engine.coverage(engine.relax(wrong_slots(engine, final), barriers=(1.0,), iterations=3))
+    assert harmed < before - 0.2  # the move does lower coverage ...
+    assert final.shape.tolist() == [BAR, BOX] and coverage[stage] == before  # ... and is undone
+
+
+def test_a_relaxation_cycle_that_lowers_coverage_is_rolled_back(monkeypatch):
+    right = state([BAR, BOX], [[2, 0.5], [1, 4]], [0.9, 0.9])
+    plain = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(iterations=3, relax_cycles=0)).synthesize(right, ("relax",))
+    monkeypatch.setattr(Engine, "shrink_relax", lambda engine, s, name="": s.with_(scales=0.5 * s.scales))
+    cycled = Engine(LONG_AND_SQUARE, TILES, 2, EngineParams(iterations=3, relax_cycles=2)).synthesize(right, ("relax",))
+    assert cycled[1]["relax"] == plain[1]["relax"] > 0.5
+    np.testing.assert_array_equal(cycled[0].scales, plain[0].scales)
+
+
+def test_permutation_assigns_each_colour_class_over_its_own_tiles(monkeypatch):
+    """Three long-and-square slot pairs, every shape in the wrong slot, one colour class per pair."""
+    x = 7.0 * np.arange(3)
+    domain = PlaneDomain(MultiPolygon([b for i in x for b in (box(i, 0, i + 4, 1), box(i + 1, 3, i + 3, 5))]))
+    start = state([BOX, BAR] * 3, [c for i in x for c in ([i + 2, 0.5], [i + 2, 4])], [0.9] * 6)
+    monkeypatch.setattr(combinatorics, "colour_classes", lambda pairs, n: [np.arange(k, k + 2) for k in range(0, n, 2)])
+    moved = combinatorics.permute(Engine(domain, TILES, 6, EngineParams()), start, ShapeMatcher(TILES))
+    assert moved.shape.tolist() == [BAR, BOX] * 3
