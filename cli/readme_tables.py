@@ -225,10 +225,35 @@ def hausner_sentence(reports: Reports) -> str:
             f"{_fmt(r.get('coverage'), 1)}% coverage, {_fmt(r.get('seconds'), 1)} s.\n")
 
 
+def surface_table(reports: Reports) -> str:
+    rows = [r for r in reports.rows("surface") if r.get("mesh") != "flat-square"]
+    if not rows:
+        return _missing("surface")
+    skip = {"paper_%", "coverage_%", "size_0.7_1.2_%", "plane_%"}
+    stages = list(dict.fromkeys(k for r in rows for k in r if k.endswith("_%") and k not in skip))
+    head = ["case", "mesh", "tiles", "set", "paper %", "ours %", *(s[:-2] for s in stages), "size/DTS in [0.7, 1.2] %",
+            "median s"]
+    lines = [f"**Hu et al. 2016 on surfaces, full Algorithm 1** (`mosaicist bench surface`; seed "
+             f"{_seeds(reports, rows)}; meshes from `../shared/data/meshes`):", "",
+             "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for r in rows:
+        cells = [r.get("shows", r.get("case")), str(r.get("mesh", "-")), str(r.get("tiles", "-")),
+                 str(r.get("tileset", "-")).split("/")[0], _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
+                 *(_fmt(r.get(s), 2) for s in stages), _fmt(r.get("size_0.7_1.2_%"), 1), _fmt(r.get("seconds"), 1)]
+        lines.append("| " + " | ".join(cells) + " |")
+    for r in reports.rows("surface"):
+        if r.get("mesh") == "flat-square":
+            lines += ["", f"A flat 20 x 20 square mesh packs to {_fmt(r.get('coverage_%'), 2)}% where the planar "
+                          f"engine reaches {_fmt(r.get('plane_%'), 2)}% on the same square ({r.get('tiles')} "
+                          f"{r.get('tileset')} tiles, same seed): the surface path costs "
+                          f"{_fmt(r.get('plane_%') - r.get('coverage_%'), 2)} points."]
+    return "\n".join(lines) + "\n"
+
+
 #: Generated README part -> renderer of the reports.
 RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
-    "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence,
+    "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
 }
 
 

@@ -2,6 +2,8 @@
 
 from .barriers import barrier_segments, boundary_edges, boundary_loops, feature_edges, sample_segments
 from .curvature import principal_curvature
+from .directions import direction_field
+from .domain import SurfaceDomain, load_surface
 from .export import tile_colours, write_glb
 from .mesh import closest_point, interpolate, load_mesh, mesh_report, smooth_normals
 from .render import render, write_png
