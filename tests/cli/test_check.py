@@ -12,7 +12,15 @@ import pytest
 from cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
-COMMITTED = sorted(p for p in (ROOT / "benchmarks").glob("*/*.json") if p.name != "report.json")
+
+
+def _checkable(path) -> bool:
+    """A committed layout can be checked here: a surface layout needs its mesh (../shared/data, absent on a fresh clone)."""
+    domain = json.loads(path.read_text()).get("domain", {})
+    return domain.get("kind") != "surface" or (ROOT / domain.get("mesh", "")).is_file()
+
+
+COMMITTED = sorted(p for p in (ROOT / "benchmarks").glob("*/*.json") if p.name != "report.json" and _checkable(p))
 
 def run_check(capsys, *args) -> tuple[int, list[str]]:
     code = main(["check", *map(str, args)])
@@ -27,7 +35,8 @@ def write(tmp_path, name: str, doc) -> Path:
     return path
 
 
-def test_every_committed_layout_passes(capsys):
+def test_every_committed_layout_passes(capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)  # surface layouts name their mesh relative to where the bench ran: the repository
     assert COMMITTED, "no committed benchmark layouts"
     code, lines = run_check(capsys, *COMMITTED)
     assert code == 0, "\n".join(lines)
