@@ -9,9 +9,10 @@ import math
 import sys
 from pathlib import Path
 
+from mosaic2d.diversity import shape_weights
 from mosaic2d.errors import InputError
 from mosaic2d.fileio import check_writable, write_all
-from mosaic2d.layout_io import dumps_layout
+from mosaic2d.layout_io import dumps_layout, read_json
 from mosaic2d.metrics import validate
 from mosaic2d.progress import TqdmProgress
 from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg, parse_color
@@ -49,6 +50,44 @@ def non_negative_float(text: str) -> float:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
     return value
+
+
+def unit_float(text: str) -> float:
+    value = _finite_float(text)
+    if not 0 <= value <= 1:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1], got {text}")
+    return value
+
+
+def add_diversity_args(parser: argparse.ArgumentParser) -> None:
+    """``--diversity``, ``--weights`` and ``--max-share`` (shape frequency as a second objective)."""
+    parser.add_argument("--diversity", type=unit_float, default=0.0,
+                        help="weight of shape variety against fit in replacement and hole filling, 0..1 "
+                             "(default %(default)s: fit alone, as in the paper)")
+    parser.add_argument("--weights", help="JSON file {shape name: weight}: target shares (unnamed shapes weigh 1)")
+    parser.add_argument("--max-share", type=positive_float,
+                        help="no shape may exceed this share of the tiles through replacement or filling")
+
+
+def diversity_options(args, tiles) -> dict:
+    """Engine parameters of the diversity options (empty when none is given)."""
+    options = {}
+    if args.diversity:
+        options["diversity"] = args.diversity
+    if args.max_share is not None:
+        if args.max_share > 1:
+            raise InputError(f"must be at most 1, got {args.max_share:g}", "--max-share")
+        options["max_share"] = args.max_share
+    if args.weights:
+        doc = read_json(args.weights)
+        if not isinstance(doc, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                for v in doc.values()):
+            raise InputError("must be a JSON object of shape name to number", args.weights)
+        try:
+            options["shape_weights"] = tuple(shape_weights([t.name for t in tiles], doc))
+        except ValueError as exc:
+            raise InputError(str(exc), args.weights) from None
+    return options
 
 
 def color(text: str) -> str:
@@ -171,6 +210,10 @@ def summary(layout, seconds: float) -> str:
     if isinstance(freq, dict) and freq:
         top = max(freq, key=freq.get)
         text += f", {len(freq)} shapes used (most: {top} x{freq[top]})"
+    variety = layout.stats.get("shape_diversity")
+    if isinstance(variety, dict) and variety.get("fair_share"):
+        text += (f", top share {100 * variety['top_share']:.1f}% (fair {100 * variety['fair_share']:.1f}%), "
+                 f"entropy {variety['entropy']:.2f}")
     return text
 
 

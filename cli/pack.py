@@ -12,8 +12,8 @@ from mosaic2d.raster import IMAGE_SUFFIXES
 from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
 
-from .common import (add_output_args, add_run_args, naming, output_targets, positive_float, positive_int,
-                     progress_for, resolve, say, summary, write_outputs)
+from .common import (add_diversity_args, add_output_args, add_run_args, diversity_options, naming, output_targets,
+                     positive_float, positive_int, progress_for, resolve, say, summary, write_outputs)
 
 #: Tiles in a mask-image domain when neither --n nor --tile-size is given (its units are pixels, so the
 #: tile-unit default would ask for one tile per pixel); 400 is the size of the paper's planar figures.
@@ -40,6 +40,7 @@ def add_args(p):
     p.add_argument("--stages", help="hu2016 only: comma-separated prefix of "
                                     "relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per phase (method-specific default)")
+    add_diversity_args(p)
     add_run_args(p)
     add_output_args(p)
 
@@ -66,6 +67,10 @@ def run(args) -> int:
         if args.method != "hu2016":
             raise InputError("--stages applies to --method hu2016 only", "--stages")
         options["stages"] = args.stages
+    engine_options = diversity_options(args, tiles)
+    if engine_options and args.method != "hu2016":
+        raise InputError("--diversity, --weights and --max-share apply to --method hu2016 only", "--diversity")
+    options.update(engine_options)
     method = resolve(METHODS[args.method])
     progress = progress_for(args)
     t0 = time.perf_counter()

@@ -20,7 +20,8 @@ from surface.domain import load_surface
 from surface.export import mosaic_scene, tile_colours
 from surface.render import render
 
-from .common import add_run_args, naming, positive_float, positive_int, progress_for, say, summary
+from .common import (add_diversity_args, add_run_args, diversity_options, naming, positive_float, positive_int,
+                     progress_for, say, summary)
 
 #: Tiles on a mesh when neither --n nor --tile-size is given.
 DEFAULT_TILES = 1000
@@ -45,6 +46,7 @@ def add_args(p):
                         "(4 for square-ish tiles; default %(default)s)")
     p.add_argument("--stages", help="comma-separated prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per barrier phase")
+    add_diversity_args(p)
     add_run_args(p)
     p.add_argument("-o", "--output", help="GLB of the base mesh and the tiles as slabs (.glb)")
     p.add_argument("--json", help="layout JSON")
@@ -78,6 +80,7 @@ def run(args) -> int:
     n = DEFAULT_TILES if args.n is None and args.tile_size is None else tile_count(domain, args.n, args.tile_size or 1.0)
     check_memory(n)
     options = {"stages": args.stages} if args.stages else {}
+    options.update(diversity_options(args, tiles))
     if args.iterations:
         options["iterations"] = args.iterations
     progress = progress_for(args)

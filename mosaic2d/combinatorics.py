@@ -198,9 +198,11 @@ def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: f
 
     Tiles are ranked by the ratio of their area to their hole region's
     area (section 6.2); the lowest ``fraction`` are replaced by the
-    best-matching meta object of the whole set, at its matched orientation.
+    best-matching meta object of the whole set, at its matched orientation
+    (with ``EngineParams.diversity``, best by :class:`~mosaic2d.diversity.ShapeBudget`'s cost).
     """
     changes = {}
+    budget = engine.shape_budget(state)
     parts = engine.partitions(state)
     for part, regions in zip(parts, engine.hole_regions(parts)):
         regions = regions[part.pos]
@@ -211,7 +213,7 @@ def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: f
         worst = np.argsort(ratio, kind="stable")[:int(np.ceil(fraction * len(tiles)))]
         for k in worst[np.isfinite(ratio[worst])]:
             score, angle = matcher.scores(regions[k])
-            best = int(np.argmin(score))
+            best = budget.choose(score, area[k], current=int(state.shape[tiles[k]]))
             center, ang, scale = _matched_pose(engine, part, regions[k], angle[best], shrink)
             changes[int(tiles[k])] = (best, center, ang, min(scale, state.scales[tiles[k]]))
     return _place(engine, state, changes)
@@ -250,13 +252,14 @@ def fill_holes(engine, state: TileState, matcher, min_area: float = 0.5, opening
     most at its desired size.
     """
     mean_area = float(np.mean(state.scales**2))  # meta objects have unit area
+    budget = engine.shape_budget(state)
     added = []
     for part in engine.partitions(state):
         chart_polys = engine.chart_polygons(part)
         holes = uncovered_holes(part.chart.region, chart_polys, opening * engine.base_size, min_area * mean_area)
         for hole in holes:
             score, angle = matcher.scores(hole)
-            best = int(np.argmin(score))
+            best = budget.choose(score, hole.area)
             start = _anchor(hole)
             try:
                 s, a, c = largest_inside(engine.tiles[best].vertices, hole, start, float(angle[best]),

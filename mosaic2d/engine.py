@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 
 from . import combinatorics, containment
+from .diversity import ShapeBudget, frequency_stats
 from .errors import InputError
 from .geometry import resample_ring, ring_spacing, transform_rings
 from .matching import ShapeMatcher
@@ -86,6 +87,13 @@ class EngineParams:
         Fraction of tiles replaced per round, the worst-fitting (section 6.2: 25%).
     hole_area : float
         Holes larger than this fraction of the mean tile area are filled (section 6.2: 50%).
+    diversity : float
+        Weight of the shape over-use penalty in replacement and hole filling
+        (:mod:`mosaic2d.diversity`; 0: shape matching alone, as in the paper).
+    shape_weights : tuple of float, optional
+        Target share of each meta object (tile-set order); default equal.
+    max_share : float, optional
+        Hard cap: no move makes a shape exceed this share of the tiles.
     control : bool
         Also run every combinatorial stage's relaxations without its moves
         (same number of rounds, same rollback rule, from the same start) and
@@ -114,6 +122,9 @@ class EngineParams:
     permute_block: int = 64
     replace_fraction: float = 0.25
     hole_area: float = 0.5
+    diversity: float = 0.0
+    shape_weights: tuple[float, ...] | None = None
+    max_share: float | None = None
     control: bool = False
 
 
@@ -164,6 +175,11 @@ class Engine:
     def desired(self, state: TileState) -> np.ndarray:
         """Desired linear scale of every tile at its position, ``(n,)``."""
         return self.base_size * self.domain.size_field(state.centers)
+
+    def shape_budget(self, state: TileState) -> ShapeBudget:
+        """Shape counts of ``state`` with the diversity objective of :attr:`params`."""
+        p = self.params
+        return ShapeBudget(state.shape, len(self.tiles), p.diversity, p.shape_weights, p.max_share)
 
     def coverage(self, state: TileState) -> float:
         """Covered fraction; meta objects have unit area, so a tile covers ``scale**2``."""
@@ -474,6 +490,7 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
         "relative_scale": _quantiles(relative),
         "relative_scale_histogram": np.histogram(relative, bins=10, range=(0.0, 1.0))[0].tolist(),
         "shape_frequency": {tiles[k].name: int(c) for k, c in enumerate(counts) if c},
+        "shape_diversity": frequency_stats(state.shape, len(tiles)),
     }
     return state.to_layout(domain, tiles, method="hu2016", seed=seed if isinstance(seed, int) else None,
                            params={"n": n, "tiles": tiles.name, "stages": list(stages), **asdict(p)}, stats=stats)
