@@ -29,6 +29,7 @@ SUITES = {
     "paper": "Hu et al. 2016 figures: full Algorithm 1 against the paper's coverage",
     "classic": "Liu et al. 2010 graph-cut mosaics on the paper-size images",
     "cvt": "engine vs Animosaics vs Fritzsche (Hu et al. Fig. 13), and Hausner on Starry Night",
+    "diversity": "shape variety against coverage for values of --diversity (tile frequency as a second objective)",
     "surface": "Hu et al. 2016 Fig. 8 on meshes: coverage, size/DTS ratios and seconds beside the paper's",
 }
 
