@@ -56,7 +56,8 @@ class EngineParams:
         (the same, uncentred) or ``ipm`` (the batched interior-point reference).
     alpha : float
         Algorithm 1's threshold: a combinatorial stage repeats while a round
-        raises coverage by at least this much (the paper gives no value).
+        raises coverage by at least this much (the paper gives no value;
+        0.001 is a tenth of a point).
     relax_shrink : float
         After every combinatorial pass all tiles are shrunk to this fraction
         ("by a certain percentage", section 4; no value given) ...
@@ -70,9 +71,12 @@ class EngineParams:
         followed by this many of section 4's relaxations (each frees jammed
         tiles; measured with ``mosaicist bench pack``: 400 convex tiles
         reach 73.3% after Algorithm 2 alone, about 75% after one cycle and
-        about 75.5-76% after two).
+        about 75.5-76% after two; a third raised the full Algorithm 1 on
+        convex-400 by about 0.3 points, seeds 1-3, issue 9).
     permute_rounds, replace_rounds : int
         Maximal rounds of permutation and of replacement (section 6.2: at most 3 replacements).
+        Permutation normally stops on ``alpha`` first; the cap only bounds the time (issue 9:
+        with a cap of 5, some seeds were still gaining 0.2-0.4 points a round in rounds 5-7).
     permute_block : int
         Permutation assigns within spatial blocks of at most this many tiles
         of a colour class (0: the whole class, as in the paper; see
@@ -98,12 +102,12 @@ class EngineParams:
     initial_size: float = 0.1
     lp_rounds: int = 2
     lp_solver: str = "active-set"
-    alpha: float = 0.002
+    alpha: float = 0.001
     relax_shrink: float = 0.85
     relax_barriers: tuple[float, ...] = (0.9, 0.95, 1.0)
     relax_iterations: int = 3
-    relax_cycles: int = 2
-    permute_rounds: int = 5
+    relax_cycles: int = 3
+    permute_rounds: int = 12
     replace_rounds: int = 3
     permute_block: int = 64
     replace_fraction: float = 0.25
