@@ -50,6 +50,8 @@ CASES = {
     "flat-square-400": ("flat-square", "convex", 400, None, "flat mesh against the planar square"),
 }
 DEFAULT_CASES = tuple(CASES)
+#: The committed reports: ``--cases`` of these into benchmarks/surface-large, the others into benchmarks/surface.
+LARGE_CASES = ("bunny-4753",)
 
 
 def add_args(p):
