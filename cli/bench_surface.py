@@ -11,6 +11,8 @@ plane's coverage.
 Tile sets stand in for the paper's where ours differ: Fig. 7(h), used on
 the double torus, is a photographed set like our ``stones``; the bowl's
 "fruit" set is the game-icons clip art of ``--data`` (fruit and leaves).
+The committed reports are ``benchmarks/surface-large`` (``--cases bunny-4753``)
+and ``benchmarks/surface`` (the other cases), run side by side.
 """
 
 from __future__ import annotations
@@ -50,8 +52,6 @@ CASES = {
     "flat-square-400": ("flat-square", "convex", 400, None, "flat mesh against the planar square"),
 }
 DEFAULT_CASES = tuple(CASES)
-#: The committed reports: ``--cases`` of these into benchmarks/surface-large, the others into benchmarks/surface.
-LARGE_CASES = ("bunny-4753",)
 
 
 def add_args(p):
