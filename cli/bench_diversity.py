@@ -1,7 +1,8 @@
 """``mosaicist bench diversity``: coverage against shape variety for values of ``--diversity`` (issue 14).
 
 Every tile set of ``--sets`` is packed into the square (400 tiles, full
-Algorithm 1) once per value of ``--values``; each row gives the coverage,
+Algorithm 1) once per value of ``--values``, and once per hard cap of
+``--caps`` (a multiple of the fair share, with no penalty); each row gives the coverage,
 the top shape's share against the fair share, the shapes in use and the
 normalised entropy of the shape distribution (Fig. 5a-b), and a plot of
 both against the knob is written beside the report.
@@ -34,6 +35,8 @@ SETS = {
 def add_args(p):
     p.add_argument("--sets", default=",".join(SETS), help="comma-separated subset of: " + ", ".join(SETS))
     p.add_argument("--values", default="0,0.1,0.2,0.5", help="comma-separated --diversity values (default %(default)s)")
+    p.add_argument("--caps", default="2", help="comma-separated hard caps as multiples of the fair share, each run "
+                                               "with --diversity 0 (default %(default)s; empty: none)")
     p.add_argument("--n", type=int, default=400, help="tiles (default %(default)s)")
     p.add_argument("--seed", type=int, default=1, help="seed (default %(default)s)")
     add_data_arg(p)
@@ -51,6 +54,9 @@ def _values(text: str) -> list[float]:
 
 def rows(args) -> list[dict]:
     values = _values(args.values)
+    caps = [float(c) for c in args.caps.split(",") if c.strip()]
+    if any(c < 1 for c in caps):
+        raise InputError("caps are multiples of the fair share, at least 1", "--caps")
     domain = load_domain("square")
     out = []
     for name in args.sets.split(","):
@@ -60,17 +66,20 @@ def rows(args) -> list[dict]:
         if spec.startswith("clipart:"):
             spec = f"clipart:{Path(args.data) / 'clipart' / spec[len('clipart:'):]}"
         tiles = load_tileset(spec)
-        for value in values:
+        runs = [(value, None) for value in values] + [(0.0, cap / len(tiles)) for cap in caps]
+        for value, cap in runs:
             t0 = time.perf_counter()
-            layout = pack(domain, tiles, n=args.n, seed=args.seed, diversity=value)
+            layout = pack(domain, tiles, n=args.n, seed=args.seed, diversity=value, max_share=cap)
             columns = engine_columns(layout, time.perf_counter() - t0)
             d = layout.stats["shape_diversity"]
-            out.append({"set": name, "shapes": len(tiles), "diversity": value, "tiles": len(layout),
+            label = f"{name}-d{value:g}" if cap is None else f"{name}-cap{cap * len(tiles):g}"
+            out.append({"set": name, "shapes": len(tiles), "diversity": value,
+                        "cap_x_fair": None if cap is None else round(cap * len(tiles), 3), "tiles": len(layout),
                         "coverage_%": round(100 * layout.coverage, 2),
                         "top_share_%": round(100 * d["top_share"], 2), "fair_share_%": round(100 * d["fair_share"], 2),
                         "top/fair": round(d["top_share"] / d["fair_share"], 2), "distinct": d["distinct"],
                         "entropy": round(d["entropy"], 3), "seconds": columns["seconds"],
-                        "layout": keep_layout(layout, args.out, f"{name}-d{value:g}")})
+                        "layout": keep_layout(layout, args.out, label)})
     _plot(out, Path(args.out) / "diversity.png")
     return out
 
@@ -85,7 +94,7 @@ def _plot(rows: list[dict], path: Path) -> None:
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     for name in dict.fromkeys(r["set"] for r in rows):
-        mine = [r for r in rows if r["set"] == name]
+        mine = [r for r in rows if r["set"] == name and r["cap_x_fair"] is None]
         x = [r["diversity"] for r in mine]
         a.plot(x, [r["coverage_%"] for r in mine], "o-", label=name)
         b.plot(x, [r["top/fair"] for r in mine], "o-", label=name)
