@@ -250,10 +250,27 @@ def surface_table(reports: Reports) -> str:
     return "\n".join(lines) + "\n"
 
 
+def diversity_table(reports: Reports) -> str:
+    rows = reports.rows("diversity")
+    if not rows:
+        return _missing("diversity")
+    lines = [f"**Shape diversity** (`mosaicist bench diversity`; square, full Algorithm 1, seed "
+             f"{_seeds(reports, rows)}; fair share = 1 / shapes in the set):", "",
+             "| tile set | shapes | --diversity | cap (x fair) | tiles | coverage % | top share % | top / fair | "
+             "shapes used | entropy | median s |", "|" + " --- |" * 11]
+    for r in rows:
+        lines.append(f"| {r.get('set')} | {r.get('shapes')} | {_fmt(r.get('diversity'), 2)} | "
+                     f"{_fmt(r.get('cap_x_fair'), 1)} | {r.get('tiles')} | {_fmt(r.get('coverage_%'), 2)} | "
+                     f"{_fmt(r.get('top_share_%'), 1)} | {_fmt(r.get('top/fair'), 2)} | {r.get('distinct')} | "
+                     f"{_fmt(r.get('entropy'), 3)} | {_fmt(r.get('seconds'), 1)} |")
+    return "\n".join(lines) + "\n"
+
+
 #: Generated README part -> renderer of the reports.
 RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
     "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
+    "diversity": diversity_table,
 }
 
 
