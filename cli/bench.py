@@ -112,9 +112,10 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     target = target or check_writable(out / "report.json")
     args.out = out
-    rows = importlib.import_module(f"cli.bench_{args.suite}").rows(args)
-    report = {"suite": args.suite, "repeat": args.repeat, "rows": rows}
-    write_atomic(target, json.dumps(report, indent=1))
+    rows = []
+    for row in importlib.import_module(f"cli.bench_{args.suite}").rows(args):
+        rows.append(row)  # the report so far is kept after every case, so a long suite loses nothing
+        write_atomic(target, json.dumps({"suite": args.suite, "repeat": args.repeat, "rows": rows}, indent=1))
     say(format_table(rows))
     say(f"report: {target}")
     return 0

@@ -70,10 +70,10 @@ def flat_square(side: float = 20.0, cells: int = 20) -> trimesh.Trimesh:
     return trimesh.Trimesh(vertices, faces, process=False)
 
 
-def rows(args) -> list[dict]:
+def rows(args):
+    """The rows, one per case, as each case finishes."""
     seeds = _seeds(args.seeds)
     meshes = Path(args.data) / "meshes"
-    out = []
     for name in args.cases.split(","):
         if name not in CASES:
             raise InputError(f"unknown case {name!r}; choose from {', '.join(CASES)}", "--cases")
@@ -108,8 +108,7 @@ def rows(args) -> list[dict]:
         row.update({"seeds": ",".join(map(str, seeds)), "runs": len(runs),
                     "coverage_by_run_%": [round(100 * r[0].coverage, 2) for r in runs],
                     "size_ratio_histogram": layout.stats["size_ratio"]["histogram"], "layout": path})
-        out.append(row)
-    return out
+        yield row
 
 
 def _picture(domain, layout, tiles, size: int = 768) -> np.ndarray:

@@ -71,7 +71,8 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
     """Apply ``{tile: (shape, center, angle, scale)}``; shrink changed tiles until none overlaps.
 
     A changed tile that still collides after 12 halvings keeps its old
-    configuration, so the result is always a valid layout.
+    configuration (and so does any change that then overlaps such an old
+    tile), so the result is always a valid layout.
     """
     if not changes:
         return state
@@ -87,10 +88,16 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
         if not bad.any():
             return new
         new = new.with_(scales=np.where(bad, 0.5 * new.scales, new.scales))
-    bad = _colliding(engine, new) & changed
-    keep = ~bad
-    return TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
-                     np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
+    # the changes that still collide go back to their old tiles; a kept change may then overlap one of
+    # those old tiles, so repeat until no kept change collides (all reverted is ``state``, which is valid)
+    keep = ~(_colliding(engine, new) & changed)
+    while True:
+        out = TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
+                        np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
+        bad = _colliding(engine, out) & changed & keep
+        if not bad.any():
+            return out
+        keep &= ~bad
 
 
 def _colliding(engine, state: TileState) -> np.ndarray:

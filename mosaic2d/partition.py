@@ -287,7 +287,10 @@ def _subdiv(points):
     half = _PAD * _FRAME
     sub = cv2.Subdiv2D((int(np.floor(mid[0] - half)), int(np.floor(mid[1] - half)), int(2 * half) + 2,
                         int(2 * half) + 2))
-    sub.insert(p32)
+    try:
+        sub.insert(p32)
+    except cv2.error:  # seen on 4,753-tile surfaces (charts side by side): Qhull instead
+        return None
     corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
     at = np.minimum(np.searchsorted(sorted_key, corners), len(points) - 1)
     if len(corners) == 0 or (sorted_key[at] != corners).any():
