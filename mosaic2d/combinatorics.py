@@ -71,7 +71,9 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
     """Apply ``{tile: (shape, center, angle, scale)}``; shrink changed tiles until none overlaps.
 
     A changed tile that still collides after 12 halvings keeps its old
-    configuration, so the result is always a valid layout.
+    configuration; a kept change that collides with such a restored tile is
+    undone too, until none collides, so the result is always a valid layout
+    (the old one is).
     """
     if not changes:
         return state
@@ -87,10 +89,14 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
         if not bad.any():
             return new
         new = new.with_(scales=np.where(bad, 0.5 * new.scales, new.scales))
-    bad = _colliding(engine, new) & changed
-    keep = ~bad
-    return TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
-                     np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
+    keep = changed
+    while True:
+        mixed = TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
+                          np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
+        bad = _colliding(engine, mixed) & keep
+        if not bad.any():
+            return mixed
+        keep = keep & ~bad
 
 
 def _colliding(engine, state: TileState) -> np.ndarray:

@@ -340,8 +340,14 @@ class Engine:
         self.control_coverage[name] = self.coverage(state)
 
     def shrink_relax(self, state: TileState, name: str = "relax") -> TileState:
-        """The relaxation after a combinatorial pass: shrink every tile, then Algorithm 2 again."""
-        state = state.with_(scales=state.scales * self.params.relax_shrink)
+        """The relaxation after a combinatorial pass: shrink every tile, then Algorithm 2 again.
+
+        A tile shrinks about its centroid, so a concave tile (a letter) can
+        move into a neighbour it interlocks with; such tiles are pulled back
+        toward their unshrunk size (:meth:`_verified`), keeping the layout valid.
+        """
+        with self.timer("verification"):
+            state = self._verified(state, state.with_(scales=state.scales * self.params.relax_shrink))
         return self.relax(state, barriers=self.params.relax_barriers, iterations=self.params.relax_iterations,
                           name=name)
 
