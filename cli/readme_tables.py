@@ -112,12 +112,12 @@ def paper_table(reports: Reports) -> str:
     rows = reports.rows("paper", "paper-large")
     if not rows:
         return _missing("paper")
-    skip = {"paper_%", "coverage_%"}
+    skip = {"paper_%", "coverage_%", "coverage_by_run_%"}
     stages = list(dict.fromkeys(k for r in rows for k in r if k.endswith("_%") and k not in skip
                                 and not k.startswith("paper")))
-    head = ["case", "paper %", "ours %", *(s[:-2] for s in stages), "tiles", "median s", "runs"]
-    lines = [f"**Hu et al. 2016, full Algorithm 1** (`mosaicist bench paper`; seed {_seeds(reports, rows)}; "
-             "square domain; the per-stage columns are the coverage after that stage):", "",
+    head = ["case", "paper %", "ours %", *(s[:-2] for s in stages), "tiles", "median s", "seeds", "runs"]
+    lines = ["**Hu et al. 2016, full Algorithm 1** (`mosaicist bench paper`; coverage and seconds are medians over "
+             "the runs of the seeds listed; the per-stage columns are the coverage after that stage):", "",
              "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
     for r in rows:
         label = PAPER_LABELS.get(r.get("case"), f"{r.get('case')} ({r.get('shows', '')})")
@@ -127,7 +127,7 @@ def paper_table(reports: Reports) -> str:
             label = label[:-1] + "; " + "; ".join(extra) + ")" if label.endswith(")") else f"{label} ({'; '.join(extra)})"
         cells = [label, _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
                  *(_fmt(r.get(s), 2) for s in stages), str(r.get("tiles", "-")), _fmt(r.get("seconds"), 1),
-                 str(r.get("runs", "-"))]
+                 str(r.get("seeds") or _seeds(reports, [r])).replace(",", ", "), str(r.get("runs", "-"))]
         lines.append("| " + " | ".join(cells) + " |")
     short = [(r, r["paper_%"] - r["coverage_%"]) for r in rows
              if isinstance(r.get("paper_%"), (int, float)) and isinstance(r.get("coverage_%"), (int, float))]
