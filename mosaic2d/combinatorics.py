@@ -71,8 +71,9 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
     """Apply ``{tile: (shape, center, angle, scale)}``; shrink changed tiles until none overlaps.
 
     A changed tile that still collides after 12 halvings keeps its old
-    configuration (and so does any change that then overlaps such an old
-    tile), so the result is always a valid layout.
+    configuration; a kept change that collides with such a restored tile is
+    undone too, until none collides, so the result is always a valid layout
+    (the old one is).
     """
     if not changes:
         return state
@@ -88,16 +89,14 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
         if not bad.any():
             return new
         new = new.with_(scales=np.where(bad, 0.5 * new.scales, new.scales))
-    # the changes that still collide go back to their old tiles; a kept change may then overlap one of
-    # those old tiles, so repeat until no kept change collides (all reverted is ``state``, which is valid)
-    keep = ~(_colliding(engine, new) & changed)
+    keep = changed
     while True:
-        out = TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
-                        np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
-        bad = _colliding(engine, out) & changed & keep
+        mixed = TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
+                          np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
+        bad = _colliding(engine, mixed) & keep
         if not bad.any():
-            return out
-        keep &= ~bad
+            return mixed
+        keep = keep & ~bad
 
 
 def _colliding(engine, state: TileState) -> np.ndarray:
