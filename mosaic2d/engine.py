@@ -317,7 +317,7 @@ class Engine:
         state = self.relax(state)
         for k in range(p.relax_cycles):
             candidate = self.shrink_relax(state, f"relax cycle {k + 1}")
-            if self.coverage(candidate) > self.coverage(state):
+            if self._better(candidate, state):
                 state = candidate
         coverage["relax"] = self.coverage(state)
         if "permute" in stages or "replace" in stages or "fill" in stages:
@@ -338,7 +338,7 @@ class Engine:
             if p.control:
                 self._control("fill", state, lambda s, j: self.relax(s, barriers=(1.0,), iterations=p.relax_iterations,
                                                                      name="fill control"), 1)
-            if self.coverage(candidate) > self.coverage(state):
+            if self._better(candidate, state):
                 state = candidate
             coverage["fill"] = self.coverage(state)
         return state, coverage
@@ -358,13 +358,29 @@ class Engine:
             candidate = self.shrink_relax(moved, f"{name} {k + 1}")
             gain = self.coverage(candidate) - self.coverage(state)
             gains.append(gain)
-            if gain > 0:
+            valid = self._valid(candidate)
+            if gain > 0 and valid:
                 state = candidate
-            if gain < self.params.alpha:
+            if gain < self.params.alpha or not valid:
                 break
         if self.params.control:
             self._control(name, start, lambda s, j: self.shrink_relax(s, f"{name} control {j + 1}"), ran)
         return state
+
+    def _valid(self, state: TileState) -> bool:
+        """Whether ``state`` passes the collision check with its own tiles' tolerance.
+
+        The overlap tolerance is relative to the mean tile area, so a change
+        of the tiles (small new ones after hole filling, other shapes after
+        replacement) can turn a contact accepted before into an overlap that
+        the moved tiles' steps cannot pull apart (their fallback is the old
+        pose). Such a round is not taken.
+        """
+        return not invalid_tiles(state.polygons(self.domain, self.tiles), self.domain).any()
+
+    def _better(self, candidate: TileState, state: TileState) -> bool:
+        """The rollback rule (section 4): ``candidate`` is kept if it covers more, and is valid."""
+        return self.coverage(candidate) > self.coverage(state) and self._valid(candidate)
 
     def _control(self, name: str, state: TileState, relaxation, rounds: int) -> None:
         """Coverage of ``rounds`` of ``relaxation`` alone from ``state`` (same rollback rule), timed apart."""
@@ -373,7 +389,7 @@ class Engine:
         try:
             for j in range(rounds):
                 candidate = relaxation(state, j)
-                if self.coverage(candidate) > self.coverage(state):
+                if self._better(candidate, state):
                     state = candidate
         finally:
             self.timer, self.reverted = main, reverted
