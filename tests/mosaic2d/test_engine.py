@@ -62,3 +62,19 @@ def test_stage_names_select_prefixes():
 def test_non_positive_n_is_an_input_error():
     with pytest.raises(InputError, match="n must be positive"):
         pack(load_domain("square"), convex(5), n=0)
+
+
+def test_a_round_whose_result_overlaps_is_not_kept():
+    """The rollback rule keeps a candidate only if it covers more *and* passes the collision check."""
+    from mosaic2d.engine import Engine, EngineParams
+    from mosaic2d.placement import TileState
+
+    domain, tiles = rectangle(6, 6), convex(3, seed=1)
+    engine = Engine(domain, tiles, 4, EngineParams())
+    shape = np.zeros(4, dtype=int)
+    centers = np.array([[1.5, 1.5], [4.5, 1.5], [1.5, 4.5], [4.5, 4.5]])
+    state = TileState(shape, centers, np.zeros(4), np.full(4, 0.5))
+    grown = state.with_(scales=np.full(4, 0.8))
+    clash = grown.with_(centers=np.array([[1.5, 1.5], [1.9, 1.5], [1.5, 4.5], [4.5, 4.5]]))  # tiles 0 and 1 overlap
+    assert engine._better(grown, state)
+    assert not engine._better(clash, state) and engine.coverage(clash) > engine.coverage(state)
