@@ -230,7 +230,8 @@ def surface_table(reports: Reports) -> str:
     if not rows:
         return _missing("surface")
     skip = {"paper_%", "coverage_%", "size_0.7_1.2_%", "plane_%"}
-    stages = list(dict.fromkeys(k for r in rows for k in r if k.endswith("_%") and k not in skip))
+    stages = list(dict.fromkeys(k for r in rows for k, v in r.items()
+                                if k.endswith("_%") and k not in skip and not isinstance(v, list)))
     head = ["case", "mesh", "tiles", "set", "paper %", "ours %", *(s[:-2] for s in stages), "size/DTS in [0.7, 1.2] %",
             "median s"]
     lines = [f"**Hu et al. 2016 on surfaces, full Algorithm 1** (`mosaicist bench surface`; seed "

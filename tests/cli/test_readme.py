@@ -59,7 +59,8 @@ def test_regenerated_reports_with_other_columns_still_render(reports):
     edit(reports / "paper" / "report.json", regenerate)
     shutil.rmtree(reports / "paper-large")
     text = render_readme(README.read_text(), reports)
-    assert "| replace | control | tiles |" in text and "| fill |" not in text
+    paper = text[text.index("<!-- generated: paper"):text.index("<!-- end: paper")]
+    assert "| replace | control | tiles |" in paper and "| fill |" not in paper
     assert "varied convex, 800 tiles" not in text
 
 
