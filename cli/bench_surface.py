@@ -31,7 +31,7 @@ from mosaic2d.errors import InputError
 from mosaic2d.fileio import write_atomic
 from mosaic2d.render import encode_png
 from mosaic2d.tilesets import load_tileset
-from surface.domain import SurfaceDomain, load_surface
+from surface.domain import load_surface
 from surface.export import tile_colours
 from surface.render import render
 
@@ -79,8 +79,10 @@ def rows(args):
         if name not in CASES:
             raise InputError(f"unknown case {name!r}; choose from {', '.join(CASES)}", "--cases")
         mesh, spec, n, paper, what = CASES[name]
-        if mesh == "flat-square":
-            domain = SurfaceDomain(flat_square(), name="flat-square")
+        if mesh == "flat-square":  # written beside the layouts, so that mosaicist check finds the mesh
+            path = Path(args.out) / "flat-square.obj"
+            write_atomic(path, flat_square().export(file_type="obj"))
+            domain = load_surface(path)
         else:
             if not (meshes / mesh).is_file():
                 raise InputError("no such mesh (give the shared data folder with --data)", str(meshes / mesh))
