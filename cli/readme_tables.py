@@ -226,7 +226,8 @@ def hausner_sentence(reports: Reports) -> str:
 
 
 def surface_table(reports: Reports) -> str:
-    rows = [r for r in reports.rows("surface", "surface-open", "surface-large") if r.get("mesh") != "flat-square"]
+    rows = [r for r in reports.rows("surface", "surface-open", "surface-meshes", "surface-large")
+            if r.get("mesh") != "flat-square"]
     if not rows:
         return _missing("surface")
     skip = {"paper_%", "coverage_%", "size_0.7_1.2_%", "plane_%"}
