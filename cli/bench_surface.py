@@ -11,10 +11,11 @@ plane's coverage.
 Tile sets stand in for the paper's where ours differ: Fig. 7(h), used on
 the double torus, is a photographed set like our ``stones``; the bowl's
 "fruit" set is the game-icons clip art of ``--data`` (fruit and leaves).
-The committed reports are ``benchmarks/surface`` (bunny-2000, the flat square,
-the double torus and the bowl), ``benchmarks/surface-open`` (the egg),
-``benchmarks/surface-meshes`` (the open meshes) and ``benchmarks/surface-large``
-(``--cases bunny-4753``), run side by side.
+The committed reports are ``benchmarks/surface`` (bunny-2000, the double torus
+and the bowl), ``benchmarks/surface-meshes`` (the open meshes),
+``benchmarks/surface-large`` (``--cases bunny-4753``) and
+``benchmarks/surface-flat`` (the flat square), run side by side; the egg is in
+the suite but has not finished a committed run yet.
 """
 
 from __future__ import annotations

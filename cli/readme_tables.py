@@ -226,7 +226,7 @@ def hausner_sentence(reports: Reports) -> str:
 
 
 def surface_table(reports: Reports) -> str:
-    rows = [r for r in reports.rows("surface", "surface-open", "surface-meshes", "surface-large")
+    rows = [r for r in reports.rows("surface", "surface-meshes", "surface-large")
             if r.get("mesh") != "flat-square"]
     if not rows:
         return _missing("surface")
@@ -243,7 +243,7 @@ def surface_table(reports: Reports) -> str:
                  str(r.get("tileset", "-")).split("/")[0], _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
                  *(_fmt(r.get(s), 2) for s in stages), _fmt(r.get("size_0.7_1.2_%"), 1), _fmt(r.get("seconds"), 1)]
         lines.append("| " + " | ".join(cells) + " |")
-    for r in reports.rows("surface"):
+    for r in reports.rows("surface-flat"):
         if r.get("mesh") == "flat-square":
             lines += ["", f"A flat 20 x 20 square mesh packs to {_fmt(r.get('coverage_%'), 2)}% where the planar "
                           f"engine reaches {_fmt(r.get('plane_%'), 2)}% on the same square ({r.get('tiles')} "
