@@ -143,3 +143,22 @@ def test_permutation_assigns_each_colour_class_over_its_own_tiles(monkeypatch):
     monkeypatch.setattr(combinatorics, "colour_classes", lambda pairs, n: [np.arange(k, k + 2) for k in range(0, n, 2)])
     moved = combinatorics.permute(Engine(domain, TILES, 6, EngineParams()), start, ShapeMatcher(TILES))
     assert moved.shape.tolist() == [BAR, BOX] * 3
+
+
+def test_a_kept_change_that_overlaps_a_restored_tile_is_restored_too():
+    """``_place``: tile 0's move cannot be made to fit (it lands on tile 2) and goes back to its old pose;
+    tile 1's move fitted beside the moved tile 0 but overlaps its old pose, so it must go back as well."""
+    from mosaic2d.combinatorics import _place
+    from mosaic2d.domain import rectangle
+    from mosaic2d.engine import Engine, EngineParams
+    from mosaic2d.placement import TileState, invalid_tiles
+    from mosaic2d.tiles import make_tileset
+
+    tiles = make_tileset("square", [("square", np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))])
+    domain = rectangle(7, 2)
+    engine = Engine(domain, tiles, 3, EngineParams())
+    state = TileState(np.zeros(3, dtype=int), np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 1.0]]), np.zeros(3),
+                      np.full(3, 0.8))
+    placed = _place(engine, state, {0: (0, np.array([5.0, 1.0]), 0.0, 0.8), 1: (0, np.array([1.1, 1.0]), 0.0, 0.8)})
+    assert not invalid_tiles(placed.polygons(domain, tiles), domain).any()
+    np.testing.assert_array_equal(placed.centers, state.centers)
