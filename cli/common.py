@@ -59,13 +59,20 @@ def unit_float(text: str) -> float:
     return value
 
 
+def share(text: str) -> float:
+    value = unit_float(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1], got {text}")
+    return value
+
+
 def add_diversity_args(parser: argparse.ArgumentParser) -> None:
     """``--diversity``, ``--weights`` and ``--max-share`` (shape frequency as a second objective)."""
     parser.add_argument("--diversity", type=unit_float, default=0.0,
                         help="weight of shape variety against fit in replacement and hole filling, 0..1 "
                              "(default %(default)s: fit alone, as in the paper)")
     parser.add_argument("--weights", help="JSON file {shape name: weight}: target shares (unnamed shapes weigh 1)")
-    parser.add_argument("--max-share", type=positive_float,
+    parser.add_argument("--max-share", type=share,
                         help="no shape may exceed this share of the tiles through replacement or filling")
 
 
@@ -75,8 +82,6 @@ def diversity_options(args, tiles) -> dict:
     if args.diversity:
         options["diversity"] = args.diversity
     if args.max_share is not None:
-        if args.max_share > 1:
-            raise InputError(f"must be at most 1, got {args.max_share:g}", "--max-share")
         options["max_share"] = args.max_share
     if args.weights:
         doc = read_json(args.weights)

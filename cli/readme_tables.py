@@ -108,6 +108,11 @@ def _runs(rows: list[dict], key: str = "runs") -> str:
     return "/".join(map(str, runs)) or "?"
 
 
+def _table(head: list[str], rows) -> list[str]:
+    """Markdown table lines: header, rule, one line per row of cells."""
+    return ["| " + " | ".join(cells) + " |" for cells in [head, ["---"] * len(head), *rows]]
+
+
 def paper_table(reports: Reports) -> str:
     rows = reports.rows("paper", "paper-large")
     if not rows:
@@ -117,8 +122,8 @@ def paper_table(reports: Reports) -> str:
                                 and not k.startswith("paper")))
     head = ["case", "paper %", "ours %", *(s[:-2] for s in stages), "tiles", "median s", "seeds", "runs"]
     lines = ["**Hu et al. 2016, full Algorithm 1** (`mosaicist bench paper`; coverage and seconds are medians over "
-             "the runs of the seeds listed; the per-stage columns are the coverage after that stage):", "",
-             "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+             "the runs of the seeds listed; the per-stage columns are the coverage after that stage):", ""]
+    body = []
     for r in rows:
         label = PAPER_LABELS.get(r.get("case"), f"{r.get('case')} ({r.get('shows', '')})")
         extra = [PAPER_EXTRAS.get(k, k[len("paper_"):-2].replace("_", " ") + ": {}").format(v) for k, v in r.items()
@@ -128,7 +133,8 @@ def paper_table(reports: Reports) -> str:
         cells = [label, _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
                  *(_fmt(r.get(s), 2) for s in stages), str(r.get("tiles", "-")), _fmt(r.get("seconds"), 1),
                  str(r.get("seeds") or _seeds(reports, [r])).replace(",", ", "), str(r.get("runs", "-"))]
-        lines.append("| " + " | ".join(cells) + " |")
+        body.append(cells)
+    lines += _table(head, body)
     short = [(r, r["paper_%"] - r["coverage_%"]) for r in rows
              if isinstance(r.get("paper_%"), (int, float)) and isinstance(r.get("coverage_%"), (int, float))]
     below = [f"{r['case']} by {d:.2f}" for r, d in short if d > 0]
@@ -226,8 +232,7 @@ def hausner_sentence(reports: Reports) -> str:
 
 
 def surface_table(reports: Reports) -> str:
-    rows = [r for r in reports.rows("surface", "surface-meshes", "surface-large")
-            if r.get("mesh") != "flat-square"]
+    rows = [r for r in reports.rows("surface", "surface-meshes", "surface-large") if r.get("mesh") != "flat-square"]
     if not rows:
         return _missing("surface")
     skip = {"paper_%", "coverage_%", "size_0.7_1.2_%", "plane_%"}
@@ -235,20 +240,19 @@ def surface_table(reports: Reports) -> str:
                                 if k.endswith("_%") and k not in skip and not isinstance(v, list)))
     head = ["case", "mesh", "tiles", "set", "paper %", "ours %", *(s[:-2] for s in stages), "size/DTS in [0.7, 1.2] %",
             "median s"]
+
+    def cells(r: dict) -> list[str]:
+        return [r.get("shows", r.get("case")), str(r.get("mesh", "-")), str(r.get("tiles", "-")),
+                str(r.get("tileset", "-")).split("/")[0], _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
+                *(_fmt(r.get(s), 2) for s in stages), _fmt(r.get("size_0.7_1.2_%"), 1), _fmt(r.get("seconds"), 1)]
+
     lines = [f"**Hu et al. 2016 on surfaces, full Algorithm 1** (`mosaicist bench surface`; seed "
-             f"{_seeds(reports, rows)}; meshes from `../shared/data/meshes`):", "",
-             "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-    for r in rows:
-        cells = [r.get("shows", r.get("case")), str(r.get("mesh", "-")), str(r.get("tiles", "-")),
-                 str(r.get("tileset", "-")).split("/")[0], _given(r.get("paper_%")), _fmt(r.get("coverage_%"), 2),
-                 *(_fmt(r.get(s), 2) for s in stages), _fmt(r.get("size_0.7_1.2_%"), 1), _fmt(r.get("seconds"), 1)]
-        lines.append("| " + " | ".join(cells) + " |")
+             f"{_seeds(reports, rows)}; meshes from `../shared/data/meshes`):", "", *_table(head, map(cells, rows))]
     for r in reports.rows("surface-flat"):
-        if r.get("mesh") == "flat-square":
-            lines += ["", f"A flat 20 x 20 square mesh packs to {_fmt(r.get('coverage_%'), 2)}% where the planar "
-                          f"engine reaches {_fmt(r.get('plane_%'), 2)}% on the same square ({r.get('tiles')} "
-                          f"{r.get('tileset')} tiles, same seed): the surface path costs "
-                          f"{_fmt(r.get('plane_%') - r.get('coverage_%'), 2)} points."]
+        lines += ["", f"A flat 20 x 20 square mesh packs to {_fmt(r.get('coverage_%'), 2)}% where the planar "
+                      f"engine reaches {_fmt(r.get('plane_%'), 2)}% on the same square ({r.get('tiles')} "
+                      f"{r.get('tileset')} tiles, same seed): the surface path costs "
+                      f"{_fmt(r.get('plane_%') - r.get('coverage_%'), 2)} points."]
     return "\n".join(lines) + "\n"
 
 
@@ -256,15 +260,14 @@ def diversity_table(reports: Reports) -> str:
     rows = reports.rows("diversity")
     if not rows:
         return _missing("diversity")
+    head = ["tile set", "shapes", "--diversity", "cap (x fair)", "tiles", "coverage %", "top share %", "top / fair",
+            "shapes used", "entropy", "median s"]
+    body = [[str(r.get("set")), str(r.get("shapes")), _fmt(r.get("diversity"), 2), _fmt(r.get("cap_x_fair"), 1),
+             str(r.get("tiles")), _fmt(r.get("coverage_%"), 2), _fmt(r.get("top_share_%"), 1),
+             _fmt(r.get("top/fair"), 2), str(r.get("distinct")), _fmt(r.get("entropy"), 3), _fmt(r.get("seconds"), 1)]
+            for r in rows]
     lines = [f"**Shape diversity** (`mosaicist bench diversity`; square, full Algorithm 1, seed "
-             f"{_seeds(reports, rows)}; fair share = 1 / shapes in the set):", "",
-             "| tile set | shapes | --diversity | cap (x fair) | tiles | coverage % | top share % | top / fair | "
-             "shapes used | entropy | median s |", "|" + " --- |" * 11]
-    for r in rows:
-        lines.append(f"| {r.get('set')} | {r.get('shapes')} | {_fmt(r.get('diversity'), 2)} | "
-                     f"{_fmt(r.get('cap_x_fair'), 1)} | {r.get('tiles')} | {_fmt(r.get('coverage_%'), 2)} | "
-                     f"{_fmt(r.get('top_share_%'), 1)} | {_fmt(r.get('top/fair'), 2)} | {r.get('distinct')} | "
-                     f"{_fmt(r.get('entropy'), 3)} | {_fmt(r.get('seconds'), 1)} |")
+             f"{_seeds(reports, rows)}; fair share = 1 / shapes in the set):", "", *_table(head, body)]
     return "\n".join(lines) + "\n"
 
 

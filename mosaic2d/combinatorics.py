@@ -23,7 +23,7 @@ from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from .containment import largest_inside
-from .placement import TileState, invalid_tiles
+from .placement import TileState
 
 
 def colour_classes(pairs: np.ndarray, n: int) -> list[np.ndarray]:
@@ -85,7 +85,7 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
     changed = np.zeros(len(new), dtype=bool)
     changed[idx] = True
     for _ in range(12):
-        bad = _colliding(engine, new) & changed
+        bad = engine.colliding(new) & changed
         if not bad.any():
             return new
         new = new.with_(scales=np.where(bad, 0.5 * new.scales, new.scales))
@@ -93,14 +93,10 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
     while True:
         mixed = TileState(np.where(keep, new.shape, state.shape), np.where(keep[:, None], new.centers, state.centers),
                           np.where(keep, new.angles, state.angles), np.where(keep, new.scales, state.scales))
-        bad = _colliding(engine, mixed) & keep
+        bad = engine.colliding(mixed) & keep
         if not bad.any():
             return mixed
         keep = keep & ~bad
-
-
-def _colliding(engine, state: TileState) -> np.ndarray:
-    return invalid_tiles(state.polygons(engine.domain, engine.tiles), engine.domain)
 
 
 def _matched_pose(engine, part, region, shape_angle: float, shrink: float):

@@ -75,10 +75,8 @@ class EngineParams:
         Shrink-and-regrow relaxations run right after the first Algorithm 2,
         before any combinatorial move: the continuous stage is Algorithm 2
         followed by this many of section 4's relaxations (each frees jammed
-        tiles; measured with ``mosaicist bench pack``: 400 convex tiles
-        reach 73.3% after Algorithm 2 alone, about 75% after one cycle and
-        about 75.5-76% after two; a third raised the full Algorithm 1 on
-        convex-400 by about 0.3 points, seeds 1-3, issue 9).
+        tiles; a third cycle raised the full Algorithm 1 on convex-400 by
+        about 0.3 points over seeds 1-3: docs/issue9-figures.md).
     permute_rounds, replace_rounds : int
         Maximal rounds of permutation and of replacement (section 6.2: at most 3 replacements).
         Permutation normally stops on ``alpha`` first; the cap only bounds the time (issue 9:
@@ -367,6 +365,10 @@ class Engine:
             self._control(name, start, lambda s, j: self.shrink_relax(s, f"{name} control {j + 1}"), ran)
         return state
 
+    def colliding(self, state: TileState) -> np.ndarray:
+        """``(n,) bool``: tiles of ``state`` that overlap another or leave the domain (the exact check)."""
+        return invalid_tiles(state.polygons(self.domain, self.tiles), self.domain)
+
     def _valid(self, state: TileState) -> bool:
         """Whether ``state`` passes the collision check with its own tiles' tolerance.
 
@@ -376,7 +378,7 @@ class Engine:
         the moved tiles' steps cannot pull apart (their fallback is the old
         pose). Such a round is not taken.
         """
-        return not invalid_tiles(state.polygons(self.domain, self.tiles), self.domain).any()
+        return not self.colliding(state).any()
 
     def _better(self, candidate: TileState, state: TileState) -> bool:
         """The rollback rule (section 4): ``candidate`` is kept if it covers more, and is valid."""
@@ -430,7 +432,7 @@ class Engine:
         step = np.ones(len(new))
         current = new
         for _ in range(4 * len(new)):
-            bad = invalid_tiles(current.polygons(self.domain, self.tiles), self.domain) & (step > 0)
+            bad = self.colliding(current) & (step > 0)
             if not bad.any():
                 return current
             self.reverted += int(bad.sum())

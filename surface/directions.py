@@ -10,8 +10,8 @@ vertex's tangent frame and ``w = |kappa_1 - kappa_2|`` its strength, is
 averaged with its one-ring neighbours, each neighbour's direction first
 carried into the vertex's tangent plane by the smallest rotation taking
 the neighbour's normal to the vertex's (the discrete Levi-Civita
-transport; a projection instead drifts the field by a degree per round on
-an asymmetric one-ring, measured on a torus).
+transport; a projection instead drifts the field on an asymmetric
+one-ring, as the diagonals of a triangulated quad grid make it).
 """
 
 from __future__ import annotations
@@ -49,8 +49,9 @@ def direction_field(mesh: trimesh.Trimesh, normals: np.ndarray, symmetry: int = 
     rounds : int
         One-ring averaging rounds (each spreads the field by one ring). More
         rounds smooth more but pull the field toward a parallel one, which a
-        principal field is not (on a torus of 48 x 24 quads: 1.9 deg median
-        error raw, 1.0 after 10 rounds, 0.7 after 20 but up to 5 deg).
+        principal field is not; on a torus the tiles stay within 1.5 degrees
+        (median) of a principal direction with 10 rounds
+        (tests/surface/test_domain.py::test_principal_orientation_fixes_every_tile_to_the_curvature_field).
 
     Returns
     -------

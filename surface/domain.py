@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -75,17 +76,20 @@ class TangentPolygons:
     def __len__(self) -> int:
         return len(self.local)
 
+    @cached_property
     def padded(self) -> np.ndarray:
         """All outlines in their tile frames, ``(n, k, 2)``, shorter ones padded with their last vertex."""
-        k = max((len(p) for p in self.local), default=0)
-        out = np.empty((len(self.local), k, 2))
-        for t, p in enumerate(self.local):
-            out[t, :len(p)], out[t, len(p):] = p, p[-1]
-        return out
+        counts = np.array([len(p) for p in self.local], dtype=int)
+        if len(counts) == 0:
+            return np.empty((0, 0, 2))
+        first = np.cumsum(counts) - counts
+        index = first[:, None] + np.minimum(np.arange(counts.max()), counts[:, None] - 1)
+        return np.vstack(self.local)[index]
 
+    @cached_property
     def outlines(self) -> np.ndarray:
         """Every outline as a shapely polygon in its tile frame, ``(n,)``."""
-        return shapely.polygons(self.padded())
+        return shapely.polygons(self.padded)
 
     def rings(self) -> list[np.ndarray]:
         """Each outline in 3D, ``(k, 3)``, counter-clockwise seen from its normal."""
@@ -448,7 +452,7 @@ class SurfaceDomain:
         i, j, cos = i[keep], j[keep], cos[keep]
         sign = np.where(cos < 0, -1.0, 1.0)[:, None]  # a non-orientable mesh may flip a neighbour's normal
         m = _unit(tp.normals[i] + sign * tp.normals[j])
-        flat = tp.padded()
+        flat = tp.padded
         xyz = tp.centers[:, None] + flat[..., :1] * tp.u[:, None] + flat[..., 1:] * tp.v[:, None]  # (n, k, 3)
         # separated along the centre line in the pair plane: disjoint there, no polygon needed
         d = tp.centers[j] - tp.centers[i]
@@ -463,7 +467,7 @@ class SurfaceDomain:
         hit = shapely.intersects(polys[0], polys[1])
         area = np.zeros(len(i))
         area[hit] = shapely.area(shapely.intersection(polys[0][hit], polys[1][hit]))
-        bad = area > AREA_TOLERANCE * float(shapely.area(tp.outlines()).mean())
+        bad = area > AREA_TOLERANCE * float(shapely.area(tp.outlines).mean())
         return np.c_[i[bad], j[bad]]
 
     def _crossing(self, tp: TangentPolygons) -> np.ndarray:
@@ -482,7 +486,7 @@ class SurfaceDomain:
         xy = np.stack([np.einsum("ikj,ij->ik", rel, tp.u[tile]), np.einsum("ikj,ij->ik", rel, tp.v[tile])], -1)
         tile, xy = tile[near], xy[near]
         lines = shapely.linestrings(xy.reshape(-1, 2), indices=np.repeat(np.arange(len(xy)), 2))
-        crossing = shapely.intersects(tp.outlines()[tile], lines)
+        crossing = shapely.intersects(tp.outlines[tile], lines)
         return np.unique(tile[crossing])
 
 

@@ -26,13 +26,14 @@ def files(tmp_path) -> dict[str, Path]:
     out = {"picture": tmp_path / "pic.png", "truncated_png": tmp_path / "cut.png", "truncated_jpg": tmp_path / "cut.jpg",
            "folder": tmp_path / "folder.png", "bow": tmp_path / "bow.json", "no_exterior": tmp_path / "noext.json",
            "cube": tmp_path / "cube.obj", "point_cloud": tmp_path / "points.obj", "truncated_glb": tmp_path / "cut.glb",
-           "glb_folder": tmp_path / "folder.glb"}
+           "glb_folder": tmp_path / "folder.glb", "weights": tmp_path / "weights.json"}
     cv2.imwrite(str(out["picture"]), img)
     data = out["picture"].read_bytes()
     out["truncated_png"].write_bytes(data[:len(data) - 20])
     ok, jpg = cv2.imencode(".jpg", img)
     out["truncated_jpg"].write_bytes(jpg.tobytes()[:len(jpg) // 2])
     out["folder"].mkdir()
+    out["weights"].write_text(json.dumps({"nosuch": 2}))
     out["bow"].write_text(json.dumps({"exterior": [[0, 0], [2, 2], [2, 0], [0, 2]]}))
     out["no_exterior"].write_text(json.dumps({"polygon": {"holes": []}}))
     corners = [(x, y, z) for z in (0, 1) for y in (0, 1) for x in (0, 1)]
@@ -69,6 +70,13 @@ CASES = {
     "n-negative": (["pack", "--n", "-3", "-o", "{t}/o.svg"], "argument --n: must be > 0, got -3"),
     "n-not-a-number": (["pack", "--n", "many", "-o", "{t}/o.svg"], "expected an integer, got 'many'"),
     "tile-size-zero": (["pack", "--tile-size", "0", "-o", "{t}/o.svg"], "argument --tile-size: must be > 0"),
+    "diversity-above-1": (["pack", "--diversity", "2", "-o", "{t}/o.svg"], "argument --diversity: must be in [0, 1]"),
+    "max-share-zero": (["pack", "--max-share", "0", "-o", "{t}/o.svg"], "argument --max-share: must be in (0, 1]"),
+    "max-share-above-1": (["pack", "--max-share", "1.5", "-o", "{t}/o.svg"], "argument --max-share: must be in"),
+    "weights-unknown-shape": (["pack", "--tiles", "convex:5", "--weights", "{weights}", "-o", "{t}/o.svg"],
+                              "no shape named 'nosuch' in the tile set"),
+    "diversity-other-method": (["pack", "--method", "fritzsche", "--diversity", "0.5", "-o", "{t}/o.svg"],
+                               "apply to --method hu2016 only"),
     "tile-size-nan": (["pack", "--tile-size", "nan", "-o", "{t}/o.svg"], "must be a finite number"),
     "default-n-absurd": (["pack", "--domain", "rect:1000x1000", "-o", "{t}/o.svg"], "would need 1000000 tiles"),
     "demo-n-negative": (["demo", "--n", "-4", "--out", "{t}/demo"], "argument --n: must be > 0, got -4"),
