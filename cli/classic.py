@@ -6,6 +6,7 @@ import time
 
 import cv2
 
+from mosaic2d.image_quality import image_quality
 from mosaic2d.raster import read_image
 from mosaic2d.render import layout_image
 
@@ -43,6 +44,7 @@ def run(args) -> int:
     layout = method(image, tile_size=args.tile_size, seed=args.seed, progress=progress)
     seconds = time.perf_counter() - t0
     progress.close()
+    layout.stats["image_quality"] = image_quality(layout, image, args.tile_size, grout=args.grout)
     png = layout_image(layout, pixel_scale=args.scale, grout=args.grout) if targets["png"] else None
     write_outputs(layout, args, targets, png_image=png)
     say(summary(layout, seconds))

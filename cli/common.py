@@ -178,7 +178,8 @@ def write_outputs(layout, args, targets, png_image=None) -> None:
     """
     validate(layout)
     files = [(p, dumps_layout(layout)) for p in targets["json"]]
-    files += [(p, layout_svg(layout, grout=args.grout)) for p in targets["svg"]]
+    stroke = getattr(args, "grout_width", None)
+    files += [(p, layout_svg(layout, grout=args.grout, stroke=stroke)) for p in targets["svg"]]
     if targets["png"]:
         img = png_image if png_image is not None else layout_image(layout, size=args.size, grout=args.grout)
         png = encode_png(img)
@@ -219,6 +220,10 @@ def summary(layout, seconds: float) -> str:
     if isinstance(variety, dict) and variety.get("fair_share"):
         text += (f", top share {100 * variety['top_share']:.1f}% (fair {100 * variety['fair_share']:.1f}%), "
                  f"entropy {variety['entropy']:.2f}")
+    quality = layout.stats.get("image_quality")
+    if isinstance(quality, dict):
+        text += (f", picture coverage {100 * quality['coverage']:.2f}%, straddling {100 * quality['straddling']:.1f}%, "
+                 f"colour dE2000 {quality['delta_e']:.2f}")
     return text
 
 

@@ -19,6 +19,7 @@ from mosaic2d.errors import InputError, InvariantError
 COMMANDS = {
     "pack": ("cli.pack", "pack irregular tiles into a planar domain"),
     "surface": ("cli.surface", "pack irregular tiles on a triangle mesh surface"),
+    "image": ("cli.image", "irregular-tile mosaic of a picture: feature barriers, detail-sized tiles, colour"),
     "classic": ("cli.classic", "classic square-tile mosaic of an image"),
     "tiles": ("cli.tiles", "preview or export a tile set"),
     "check": ("cli.check", "check a layout JSON: overlaps, containment, coverage"),

@@ -159,13 +159,19 @@ class PlaneDomain:
         return polygon_rings(self.geometry)
 
     def initial_positions(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        minx, miny, maxx, maxy = self.geometry.bounds
+        return self.spread(self.geometry, n, rng)
+
+    def spread(self, region, n: int, rng: np.random.Generator) -> np.ndarray:
+        """``n`` blue-noise points in ``region`` (part of the domain), denser where the size field is smaller."""
+        minx, miny, maxx, maxy = region.bounds
         want = max(30 * n, 2000)
         pts = np.empty((0, 2))
         while len(pts) < want:
             cand = rng.uniform((minx, miny), (maxx, maxy), size=(want, 2))
-            pts = np.vstack([pts, cand[shapely.contains_xy(self.geometry, cand[:, 0], cand[:, 1])]])
-        return blue_noise(pts[:want], n, rng)
+            pts = np.vstack([pts, cand[shapely.contains_xy(region, cand[:, 0], cand[:, 1])]])
+        pts = pts[:want]
+        # Lloyd sites settle at density ~ weight^(1/2) in 2D, so size^-4 gives tiles ~ size^-2 per area
+        return blue_noise(pts, n, rng, weights=self.size_field(pts) ** -4.0)
 
     def size_field(self, centers: np.ndarray) -> np.ndarray:
         return np.ones(len(centers))

@@ -73,14 +73,29 @@ def layout_svg(layout, grout: str = DEFAULT_GROUT, stroke: float | None = None) 
 
 
 def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, background: str = DEFAULT_BACKGROUND,
-                 pixel_scale: float | None = None) -> np.ndarray:
+                 pixel_scale: float | None = None, grout_width: float = 0.0, bevel: float = 0.0,
+                 extent: tuple[float, float, float, float] | None = None) -> np.ndarray:
     """Anti-aliased RGB picture of a layout, ``(rows, cols, 3) uint8``.
 
-    ``pixel_scale`` (pixels per domain unit) overrides ``size`` (the long side).
+    Parameters
+    ----------
+    pixel_scale : float, optional
+        Pixels per domain unit; overrides ``size`` (the long side in pixels).
+    grout_width : float
+        Joint drawn over every tile outline, in domain units (half of it
+        eats into each tile), so even touching tiles show grout.
+    bevel : float
+        Strength of a light bevel shading in [0, 1]: tile edges facing the
+        light (from the top left) lighter, the others darker (:func:`bevel_shading`).
+    extent : (x0, y0, x1, y1), optional
+        The part of the plane shown (default the domain's bounding box), e.g.
+        a whole picture of which the domain fills a mask.
     """
     dom = layout.domain.to_json()
     parts = dom.get("polygons") or [dom["polygon"]]
     ext = np.vstack([np.asarray(p["exterior"]) for p in parts])
+    if extent is not None:
+        ext = np.asarray(extent, dtype=np.float64).reshape(2, 2)
     lo = ext.min(axis=0)
     span = np.ptp(ext, axis=0)
     k = pixel_scale if pixel_scale is not None else size / float(span.max())
@@ -96,9 +111,41 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
         cv2.fillPoly(img, [pix(p["exterior"])], parse_color(grout), cv2.LINE_AA, shift)
         for hole in p["holes"]:
             cv2.fillPoly(img, [pix(hole)], parse_color(background), cv2.LINE_AA, shift)
-    for t, c in zip(layout.tiles, _tile_colors(layout)):
-        cv2.fillPoly(img, [pix(t.polygon)], tuple(int(v) for v in c), cv2.LINE_AA, shift)
+    rings = [pix(t.polygon) for t in layout.tiles]
+    for ring, c in zip(rings, _tile_colors(layout)):
+        cv2.fillPoly(img, [ring], tuple(int(v) for v in c), cv2.LINE_AA, shift)
+    if grout_width > 0 and rings:
+        thickness = max(1, int(round(grout_width * k)))
+        cv2.polylines(img, rings, True, parse_color(grout), thickness, cv2.LINE_AA, shift)
+    if bevel > 0 and rings:
+        inside = np.zeros(shape, dtype=np.uint8)
+        cv2.fillPoly(inside, rings, 1, cv2.LINE_8, shift)
+        if grout_width > 0:
+            cv2.polylines(inside, rings, True, 0, max(1, int(round(grout_width * k))), cv2.LINE_8, shift)
+        width = 0.12 * k * float(np.sqrt(np.median([t.area for t in layout.tiles])))
+        img = bevel_shading(img, inside.astype(bool), width, bevel)
     return img
+
+
+def bevel_shading(img: np.ndarray, inside: np.ndarray, width: float, strength: float,
+                  light: tuple[float, float] = (-1.0, -1.0)) -> np.ndarray:
+    """Shade a band of ``width`` pixels inside every tile as a bevel lit from ``light`` (x, y; y down).
+
+    The bevel's slope faces away from the tile's interior: its outward
+    direction is minus the gradient of the distance to the tile's edge, and
+    its brightness follows that direction's cosine with the light, fading
+    from the edge to the inner end of the band.
+    """
+    dist = cv2.distanceTransform(inside.astype(np.uint8), cv2.DIST_L2, 5)
+    smooth = cv2.GaussianBlur(dist, (0, 0), max(0.5, 0.25 * width))
+    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+    norm = np.hypot(gx, gy) + 1e-6
+    lx, ly = np.asarray(light, dtype=np.float64) / np.hypot(*light)
+    facing = -(gx * lx + gy * ly) / norm
+    band = np.clip(1.0 - dist / max(width, 1e-6), 0.0, 1.0) * inside
+    factor = 1.0 + 0.6 * float(strength) * facing * band
+    return np.clip(img.astype(np.float32) * factor[..., None], 0, 255).astype(np.uint8)
 
 
 def encode_png(img: np.ndarray) -> bytes:

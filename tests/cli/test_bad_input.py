@@ -43,6 +43,14 @@ def files(tmp_path) -> dict[str, Path]:
     out["point_cloud"].write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
     out["truncated_glb"].write_bytes(b"glTF\x02\x00\x00\x00")
     out["glb_folder"].mkdir()
+    out["empty_png"] = tmp_path / "empty.png"
+    out["empty_png"].write_bytes(b"")
+    out["one_pixel"] = tmp_path / "one.png"
+    cv2.imwrite(str(out["one_pixel"]), img[:1, :1])
+    out["small_mask"] = tmp_path / "mask.png"
+    cv2.imwrite(str(out["small_mask"]), img[:20, :20])
+    out["blank_mask"] = tmp_path / "blank.png"
+    cv2.imwrite(str(out["blank_mask"]), np.zeros((40, 48), np.uint8))
     return out
 
 
@@ -115,6 +123,23 @@ CASES = {
     "missing-image": (["classic", "{t}/none.png", "-o", "{t}/o.png"], "{t}/none.png: no such file"),
     "stages-for-a-baseline": (["pack", "--method", "fritzsche", "--stages", "relax", "-o", "{t}/o.svg"],
                               "--stages: --stages applies to --method hu2016 only"),
+    "image-truncated-png": (["image", "{truncated_png}", "-o", "{t}/o.png"], "{truncated_png}: not a readable image"),
+    "image-truncated-jpeg": (["image", "{truncated_jpg}", "-o", "{t}/o.png"], "{truncated_jpg}: not a readable image"),
+    "image-zero-size-file": (["image", "{empty_png}", "-o", "{t}/o.png"], "{empty_png}: "),
+    "image-one-pixel": (["image", "{one_pixel}", "-o", "{t}/o.png"], "{one_pixel}: expected an RGB picture of at least 2x2"),
+    "image-missing": (["image", "{t}/none.png", "-o", "{t}/o.png"], "{t}/none.png: no such file"),
+    "image-is-a-folder-too": (["image", "{folder}", "-o", "{t}/o.png"], "{folder}: is a folder, expected a file"),
+    "image-mask-other-size": (["image", "{picture}", "--mask", "{small_mask}", "-o", "{t}/o.png"],
+                              "{small_mask}: mask is 20x20 pixels, the picture 48x40"),
+    "image-mask-blank": (["image", "{picture}", "--mask", "{blank_mask}", "-o", "{t}/o.png"], "{blank_mask}: mask has no"),
+    "image-tile-larger-than-picture": (["image", "{picture}", "--tile-size", "500", "-o", "{t}/o.png"],
+                                       "tile size 500 px exceeds the picture (48x40 px)"),
+    "image-features-above-1": (["image", "{picture}", "--features", "1.5", "-o", "{t}/o.png"],
+                               "argument --features: must be in [0, 1]"),
+    "image-n-and-tile-size": (["image", "{picture}", "--n", "5", "--tile-size", "4"], "not allowed with argument"),
+    "image-colour-unknown": (["image", "{picture}", "--colour", "mode"], "argument --colour: invalid choice"),
+    "image-output-kind-unknown": (["image", "{picture}", "-o", "{t}/o.gif"], "output must end in .svg, .png or .json"),
+    "image-stages-bad": (["image", "{picture}", "--stages", "permute,fill", "-o", "{t}/o.png"], "stages must be a prefix"),
     "unknown-subcommand": (["nonsense"], "invalid choice: 'nonsense'"),
     "bench-report-folder-missing": (["bench", "pack", *QUICK_BENCH, "--json", "{t}/nodir/r.json"],
                                     "output folder {t}/nodir does not exist"),

@@ -1,0 +1,124 @@
+"""``mosaicist bench image``: mosaics of one picture by every image method, on the same quality figures.
+
+For each picture, the engine (``mosaicist image``) with feature barriers on
+(``--features``) and off, the graph-cut classic mosaic (Liu et al. 2010)
+and Hausner's CVT mosaic, at comparable tile counts: the engine packs
+``--n`` tiles, and the square methods use squares of side
+``sqrt(f x area / n)`` with ``f`` their usual coverage (:data:`SQUARE_COVERAGE`),
+so that they too place about ``n``. Every run is scored by :func:`mosaic2d.image_quality.image_quality`
+against one reference segmentation per picture: picture coverage, the share
+of tiles straddling a strong boundary and the CIEDE2000 colour fidelity.
+Each layout and its picture are kept under ``--out``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from mosaic2d.errors import InputError
+from mosaic2d.fileio import write_atomic
+from mosaic2d.image_domain import REFERENCE_FEATURES, segment_regions
+from mosaic2d.image_mosaic import image_mosaic
+from mosaic2d.image_quality import image_quality, picture_extent
+from mosaic2d.render import encode_png, layout_image
+from mosaic2d.tilesets import load_tileset
+
+from .bench import engine_columns, keep_layout, timed
+from .classic import load_rgb
+from .common import add_data_arg, say
+
+#: case -> (source, (width, height) or None to keep the size); ``data:`` sources are under --data/images,
+#: ``skimage:`` ones are scikit-image's bundled pictures
+CASES = {
+    "starry": ("data:starry_night.jpg", (800, 600)),
+    "astronaut": ("skimage:astronaut", None),
+    "chelsea": ("skimage:chelsea", None),
+}
+METHODS = ("barriers", "no-barriers", "graphcut", "hausner")
+#: Usual coverage of the square methods (benchmarks/classic: 61-68%; Hausner's cells hold one tile each),
+#: which sets their tile side for about ``n`` tiles.
+SQUARE_COVERAGE = {"graphcut": 0.6, "hausner": 1.0}
+
+
+def add_args(p):
+    add_data_arg(p)
+    p.add_argument("--cases", default=",".join(CASES), help="comma-separated subset of: " + ", ".join(CASES))
+    p.add_argument("--methods", default=",".join(METHODS), help="comma-separated subset of: " + ", ".join(METHODS))
+    p.add_argument("--tiles", default="stones", help="tile sets for the engine, comma-separated (default %(default)s)")
+    p.add_argument("--n", type=int, default=1500, help="engine tiles per picture (default %(default)s)")
+    p.add_argument("--features", type=float, default=0.5, help="barrier strength of the barriers runs")
+    p.add_argument("--seed", type=int, default=1)
+
+
+def load_case(source: str, size, data: str) -> np.ndarray:
+    kind, _, name = source.partition(":")
+    if kind == "skimage":
+        from skimage import data as skdata
+
+        image = getattr(skdata, name)()
+    else:
+        path = Path(data) / "images" / name
+        if not path.exists():
+            raise FileNotFoundError(path)
+        image = load_rgb(str(path))
+    if size is not None and (image.shape[1], image.shape[0]) != tuple(size):
+        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+    return np.ascontiguousarray(image[..., :3])
+
+
+def _pick(text: str, allowed, what: str) -> list[str]:
+    names = [s for s in text.split(",") if s]
+    for name in names:
+        if name not in allowed:
+            raise InputError(f"unknown {what} {name!r}; choose from {', '.join(allowed)}", f"--{what}s")
+    return names
+
+
+def rows(args):
+    from baselines.graphcut import classic_mosaic
+    from baselines.hausner import hausner_mosaic
+
+    methods = _pick(args.methods, METHODS, "method")
+    for case in _pick(args.cases, CASES, "case"):
+        source, size = CASES[case]
+        try:
+            image = load_case(source, size, args.data)
+        except FileNotFoundError as exc:
+            say(f"skip {case}: {exc} not found")
+            continue
+        rows_, cols_ = image.shape[:2]
+        tile = float(np.sqrt(rows_ * cols_ / args.n))
+        side = {m: max(3, int(round(np.sqrt(f * rows_ * cols_ / args.n)))) for m, f in SQUARE_COVERAGE.items()}
+        regions = segment_regions(image, tile, REFERENCE_FEATURES)
+        runs = []
+        for spec in args.tiles.split(","):
+            tiles = load_tileset(spec)
+            for method, features in (("barriers", args.features), ("no-barriers", 0.0)):
+                if method in methods:
+                    runs.append((f"{method}-{spec}", spec, lambda t=tiles, f=features: image_mosaic(
+                        image, t, n=args.n, features=f, seed=args.seed, name=f"{case}.png")))
+        if "graphcut" in methods:
+            runs.append(("graphcut", "square", lambda: classic_mosaic(image, tile_size=side["graphcut"], seed=args.seed)))
+        if "hausner" in methods:
+            runs.append(("hausner", "square", lambda: hausner_mosaic(image, tile_size=side["hausner"], seed=args.seed)))
+        for name, spec, fn in runs:
+            layout, median, times = timed(fn, args.repeat)
+            quality = image_quality(layout, image, tile, regions=regions)
+            layout.stats["image_quality"] = quality
+            kept = keep_layout(layout, args.out, f"{case}-{name}")
+            picture = Path(args.out) / f"{case}-{name}.png"
+            write_atomic(picture, encode_png(layout_image(layout, pixel_scale=1.0, extent=picture_extent(image))))
+            row = {"case": case, "size": f"{cols_}x{rows_}", "method": name, "tiles": spec, "n": len(layout),
+                   "coverage_%": round(100 * quality["coverage"], 2),
+                   "straddling_%": round(100 * quality["straddling"], 2),
+                   "delta_e": round(quality["delta_e"], 3), "seconds": round(median, 1),
+                   "_times": times, "_layout": kept, "_picture": str(picture)}
+            if layout.method == "hu2016":
+                row.update({k: v for k, v in engine_columns(layout, median).items() if k in ("peak_mb",)})
+                row["domain_s"] = layout.stats["image"]["domain_seconds"]
+            else:
+                row["side_px"] = side[name]
+            yield row

@@ -1,0 +1,61 @@
+"""``mosaicist image`` end to end, and the quality figures of ``classic``."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from cli.main import main
+
+
+@pytest.fixture
+def picture(tmp_path):
+    """A 90 x 70 picture: a white disc on a red-and-green background (BGR on disk)."""
+    img = np.zeros((70, 90, 3), np.uint8)
+    img[:, :45] = (40, 40, 200)
+    img[:, 45:] = (40, 180, 40)
+    cv2.circle(img, (45, 35), 20, (250, 250, 250), -1)
+    path = tmp_path / "pic.png"
+    cv2.imwrite(str(path), img)
+    return path
+
+
+def test_image_end_to_end_then_check(tmp_path, picture, capsys):
+    js, svg, png = tmp_path / "m.json", tmp_path / "m.svg", tmp_path / "m.png"
+    argv = ["image", str(picture), "--tiles", "convex:12", "--n", "20", "--seed", "2", "--stages", "relax",
+            "--grout-width", "0.5", "--bevel", "0.5", "--json", str(js), "--svg", str(svg), "-o", str(png), "--quiet"]
+    assert main(argv) == 0
+    line = capsys.readouterr().out
+    assert "picture coverage" in line and "straddling" in line and "dE2000" in line
+    doc = json.loads(js.read_text())
+    quality = doc["stats"]["image_quality"]
+    assert set(quality) >= {"coverage", "straddling", "delta_e"}
+    assert all(len(t["color"]) == 3 for t in doc["tiles"])
+    assert cv2.imread(str(png)).shape[:2] == (140, 180)  # default --scale 2
+    assert svg.read_text().count("<title>") == len(doc["tiles"])
+    assert main(["check", str(js)]) == 0
+    again = tmp_path / "again.json"
+    assert main(argv[:-7] + ["--json", str(again), "--quiet"]) == 0
+    assert json.loads(again.read_text())["tiles"] == doc["tiles"]  # same seed, same mosaic
+
+
+def test_image_with_a_mask(tmp_path, picture):
+    mask = np.zeros((70, 90), np.uint8)
+    mask[10:60, 10:80] = 255
+    cv2.imwrite(str(tmp_path / "mask.png"), mask)
+    js = tmp_path / "m.json"
+    assert main(["image", str(picture), "--mask", str(tmp_path / "mask.png"), "--tiles", "convex:8", "--n", "8",
+                 "--stages", "relax", "--features", "0", "--json", str(js), "--quiet"]) == 0
+    xy = np.concatenate([np.asarray(t["polygon"]) for t in json.loads(js.read_text())["tiles"]])
+    assert xy.min() >= 9.5 - 1e-9 and xy[:, 0].max() <= 79.5 + 1e-9 and xy[:, 1].max() <= 59.5 + 1e-9
+
+
+def test_classic_reports_the_same_quality_figures(tmp_path, picture, capsys):
+    js = tmp_path / "c.json"
+    assert main(["classic", str(picture), "--tile-size", "6", "--json", str(js), "--quiet"]) == 0
+    assert "straddling" in capsys.readouterr().out
+    quality = json.loads(js.read_text())["stats"]["image_quality"]
+    assert 0 < quality["coverage"] < 1 and 0 <= quality["straddling"] <= 1 and quality["delta_e"] > 0
