@@ -42,6 +42,9 @@ def add_args(p):
                    help="PNG pixels per picture pixel (default %(default)s)")
     p.add_argument("--grout-width", type=non_negative_float, default=0.0,
                    help="joint drawn over every tile outline, in picture pixels (default %(default)s)")
+    p.add_argument("--texture", choices=("stones",),
+                   help="stones: every tile keeps the texture of the photo it was cut from, tinted to its colour "
+                        "(needs --tiles stones[:PHOTO])")
     p.add_argument("--bevel", type=unit_float, default=0.0,
                    help="light bevel shading of the tiles in the PNG, 0..1 (default %(default)s)")
     add_diversity_args(p)
@@ -67,6 +70,7 @@ def run(args) -> int:
         tiles = load_tileset(args.tiles)
     if args.n is not None:
         check_memory(args.n)
+    texture = resolve("mosaic2d.texture:textures_for")(args.texture, tiles) if args.texture else None
     options = diversity_options(args, tiles)
     if args.stages:
         options["stages"] = resolve("mosaic2d.engine:parse_stages")(args.stages)  # refused before any work
@@ -80,7 +84,7 @@ def run(args) -> int:
     layout.stats["image_quality"] = image_quality(layout, image, layout.params["tile_size_px"], grout=args.grout,
                                                   mask=mask)
     png = (layout_image(layout, pixel_scale=args.scale, grout=args.grout, grout_width=args.grout_width,
-                        bevel=args.bevel, extent=picture_extent(image)) if targets["png"] else None)
+                        bevel=args.bevel, extent=picture_extent(image), texture=texture) if targets["png"] else None)
     write_outputs(layout, args, targets, png_image=png)
     say(summary(layout, seconds))
     return 0

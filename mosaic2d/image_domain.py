@@ -177,6 +177,22 @@ class ImageDomain(PlaneDomain):
     """
 
     size_grid: np.ndarray | None = field(default=None, repr=False)
+    outline: shapely.Geometry | None = field(default=None, repr=False)
+    features: shapely.Geometry | None = field(default=None, repr=False)
+
+    def barrier_samples(self, spacing: float) -> np.ndarray:
+        """Samples of the outline's rings and, once, of every feature line (a two-sided barrier, section 5.3).
+
+        The slits' two sides lie a fiftieth of a tile apart; sampling their
+        centre line instead of both sides halves the barrier points of the
+        partition without letting a tile's samples between them.
+        """
+        if self.features is None:
+            return super().barrier_samples(spacing)
+        rings = PlaneDomain(self.outline, name=self.name).barrier_samples(spacing)
+        lines = shapely.segmentize(shapely.intersection(self.features, self.outline), spacing)
+        points = shapely.get_coordinates(lines)
+        return np.vstack([rings, np.unique(points, axis=0)]) if len(points) else rings
 
     def initial_positions(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """Blue-noise positions at least :data:`BARRIER_CLEARANCE` tile sizes inside the domain.
@@ -226,6 +242,7 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
     if mask is not None:
         # mask contours trace pixel centres; the domain is the mask's pixels' union within the picture
         geometry = from_mask(mask, name=name).geometry.buffer(0.5, join_style="mitre").intersection(geometry)
+    outline, slits = geometry, None
     if features > 0:
         slits = region_boundaries(segment_regions(image, tile_size, features))
         geometry = shapely.difference(geometry, slits.buffer(0.5 * SLIT_WIDTH * tile_size))
@@ -239,7 +256,7 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
         grid = detail_size_field(image, tile_size, adaptive)
         inside = _inside_pixels(geometry, grid.shape)
         grid = grid * np.sqrt(np.mean(grid[inside] ** -2.0))
-    return ImageDomain(geometry, name=name, size_grid=grid)
+    return ImageDomain(geometry, name=name, size_grid=grid, outline=outline, features=slits)
 
 
 def _inside_pixels(geometry, shape) -> np.ndarray:

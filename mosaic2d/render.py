@@ -74,7 +74,7 @@ def layout_svg(layout, grout: str = DEFAULT_GROUT, stroke: float | None = None) 
 
 def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, background: str = DEFAULT_BACKGROUND,
                  pixel_scale: float | None = None, grout_width: float = 0.0, bevel: float = 0.0,
-                 extent: tuple[float, float, float, float] | None = None) -> np.ndarray:
+                 extent: tuple[float, float, float, float] | None = None, texture=None) -> np.ndarray:
     """Anti-aliased RGB picture of a layout, ``(rows, cols, 3) uint8``.
 
     Parameters
@@ -90,6 +90,9 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
     extent : (x0, y0, x1, y1), optional
         The part of the plane shown (default the domain's bounding box), e.g.
         a whole picture of which the domain fills a mask.
+    texture : object, optional
+        Paints textured tiles over their flat fill, before grout and bevel
+        (:class:`mosaic2d.texture.StoneTextures`).
     """
     dom = layout.domain.to_json()
     parts = dom.get("polygons") or [dom["polygon"]]
@@ -114,6 +117,8 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
     rings = [pix(t.polygon) for t in layout.tiles]
     for ring, c in zip(rings, _tile_colors(layout)):
         cv2.fillPoly(img, [ring], tuple(int(v) for v in c), cv2.LINE_AA, shift)
+    if texture is not None:
+        texture.apply(img, layout, k, lo, rings, shift)
     if grout_width > 0 and rings:
         thickness = max(1, int(round(grout_width * k)))
         cv2.polylines(img, rings, True, parse_color(grout), thickness, cv2.LINE_AA, shift)

@@ -77,7 +77,14 @@ def letters(chars: str = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz01
 
 
 def stones(photo: str | Path | None = None, count: int = 60) -> TileSet:
-    """Stone outlines segmented from a photograph (Fig. 7f-g).
+    """Stone outlines segmented from a photograph (Fig. 7f-g), see :func:`stone_outlines`."""
+    _, rings = stone_outlines(photo, count)
+    name = "stones" if photo is None else f"stones:{photo}"
+    return make_tileset(name, rings, max_vertices=STONE_VERTICES)
+
+
+def stone_outlines(photo: str | Path | None = None, count: int = 60) -> tuple[np.ndarray, list[tuple[str, np.ndarray]]]:
+    """The grey photograph and its stones' outlines, in its pixel coordinates (``x`` = column).
 
     Default photo: scikit-image's bundled CC0 ``gravel`` image. Segmentation:
     Gaussian smoothing, Otsu threshold (stones are the brighter class),
@@ -85,6 +92,11 @@ def stones(photo: str | Path | None = None, count: int = 60) -> TileSet:
     ``count`` largest regions that are compact (solidity >= 0.9) and do not
     touch the photo's border; outlines are smoothed by a morphological
     open-close of 8% of the stone's size.
+
+    Returns
+    -------
+    grey : (rows, cols) float
+    rings : list of (name, (k, 2) float)
     """
     from scipy import ndimage as ndi
     from skimage import data, feature, filters, measure, segmentation
@@ -116,8 +128,7 @@ def stones(photo: str | Path | None = None, count: int = 60) -> TileSet:
             rings.append((f"stone-{r.label:03d}", outer_ring(geom)))
     if not rings:
         raise InputError("no stone outlines found in photo", source)
-    name = "stones" if photo is None else f"stones:{photo}"
-    return make_tileset(name, rings, max_vertices=STONE_VERTICES)
+    return grey, rings
 
 
 def uniform(spec: str = "convex") -> TileSet:

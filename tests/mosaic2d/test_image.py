@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from scipy.ndimage import map_coordinates
 from shapely.geometry import Point, Polygon
 
 from mosaic2d.domain import rectangle
@@ -188,3 +189,49 @@ def test_same_seed_same_mosaic():
     a, b = (image_mosaic(img, tiles, n=15, seed=5, stages="relax") for _ in range(2))
     assert [t.polygon.tolist() for t in a.tiles] == [t.polygon.tolist() for t in b.tiles]
     assert [t.color for t in a.tiles] == [t.color for t in b.tiles]
+
+
+def test_a_stone_placed_where_it_was_cut_shows_its_photo():
+    from mosaic2d.texture import stone_textures
+    from mosaic2d.tilesets import stone_outlines
+
+    textures = stone_textures()
+    grey, rings = stone_outlines()
+    tiles = load_tileset("stones")
+    name = tiles[0].name
+    c, s = textures.frames[name]
+    meta = tiles[0].vertices
+    tile = PlacedTile(name, c + s * meta, s, 0.0, c, (200, 100, 50))
+    layout = Layout(rectangle(grey.shape[1], grey.shape[0]), [tile])
+    img = layout_image(layout, pixel_scale=1.0, texture=textures).astype(float)
+    inside = np.zeros(grey.shape, bool)
+    inner = Polygon(tile.polygon).buffer(-2.0)
+    y, x = np.mgrid[0:grey.shape[0], 0:grey.shape[1]]
+    inside = shapely.contains_xy(inner, x, y)
+    red = img[..., 0][inside]
+    # the red channel is the stone's grey levels scaled to mean 200: the photo itself, tinted
+    assert np.corrcoef(red, grey[inside])[0, 1] > 0.97
+    assert abs(red.mean() - 200) < 12 and red.std() > 5
+    # the tint keeps the tile's hue: channels in the ratio of its colour
+    assert np.median(img[..., 1][inside] / np.maximum(red, 1)) == pytest.approx(0.5, abs=0.03)
+
+
+def test_a_turned_stone_turns_its_texture():
+    from mosaic2d.texture import stone_textures
+    from mosaic2d.tilesets import stone_outlines
+
+    textures = stone_textures()
+    grey, _ = stone_outlines()
+    tiles = load_tileset("stones")
+    name = tiles[1].name
+    c, s = textures.frames[name]
+    angle, centre = 0.7, np.array([150.0, 160.0])
+    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    tile = PlacedTile(name, centre + 1.5 * s * tiles[1].vertices @ rot.T, 1.5 * s, angle, centre, (100, 100, 100))
+    img = layout_image(Layout(rectangle(300, 320), [tile]), pixel_scale=1.0, texture=textures).astype(float)
+    # meta points inside the stone: where the tile shows them and where the photo has them
+    m = np.concatenate([f * tiles[1].vertices for f in (0.2, 0.4, 0.6)])
+    shown = np.rint(centre + 1.5 * s * m @ rot.T).astype(int)
+    source = c + ((shown - centre) @ rot) / 1.5  # the photo point of each shown pixel centre
+    expected = map_coordinates(grey, [source[:, 1], source[:, 0]], order=1)
+    assert np.corrcoef(img[shown[:, 1], shown[:, 0], 0], expected)[0, 1] > 0.95
