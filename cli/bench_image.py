@@ -50,10 +50,12 @@ def add_args(p):
     p.add_argument("--tiles", default="stones", help="tile sets for the engine, comma-separated (default %(default)s)")
     p.add_argument("--n", type=int, default=1500, help="engine tiles per picture (default %(default)s)")
     p.add_argument("--features", type=float, default=0.5, help="barrier strength of the barriers runs")
+    p.add_argument("--max-side", type=int, help="shrink pictures to at most this many pixels on the long side (quick runs)")
+    p.add_argument("--stages", help="engine stages, a prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--seed", type=int, default=1)
 
 
-def load_case(source: str, size, data: str) -> np.ndarray:
+def load_case(source: str, size, data: str, max_side: int | None = None) -> np.ndarray:
     kind, _, name = source.partition(":")
     if kind == "skimage":
         from skimage import data as skdata
@@ -64,6 +66,9 @@ def load_case(source: str, size, data: str) -> np.ndarray:
         if not path.exists():
             raise FileNotFoundError(path)
         image = load_rgb(str(path))
+    if max_side and max(size or image.shape[1::-1]) > max_side:
+        w, h = size or image.shape[1::-1]
+        size = (max(2, round(w * max_side / max(w, h))), max(2, round(h * max_side / max(w, h))))
     if size is not None and (image.shape[1], image.shape[0]) != tuple(size):
         image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
     return np.ascontiguousarray(image[..., :3])
@@ -85,7 +90,7 @@ def rows(args):
     for case in _pick(args.cases, CASES, "case"):
         source, size = CASES[case]
         try:
-            image = load_case(source, size, args.data)
+            image = load_case(source, size, args.data, args.max_side)
         except FileNotFoundError as exc:
             say(f"skip {case}: {exc} not found")
             continue
@@ -99,7 +104,7 @@ def rows(args):
             for method, features in (("barriers", args.features), ("no-barriers", 0.0)):
                 if method in methods:
                     runs.append((f"{method}-{spec}", spec, lambda t=tiles, f=features: image_mosaic(
-                        image, t, n=args.n, features=f, seed=args.seed, name=f"{case}.png")))
+                        image, t, n=args.n, features=f, seed=args.seed, stages=args.stages, name=f"{case}.png")))
         if "graphcut" in methods:
             runs.append(("graphcut", "square", lambda: classic_mosaic(image, tile_size=side["graphcut"], seed=args.seed)))
         if "hausner" in methods:

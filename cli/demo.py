@@ -4,6 +4,9 @@
    scikit-image's bundled CC0 gravel photo, packed into a square.
 2. A classic mosaic (Liu et al. 2010) of scikit-image's bundled public-domain
    astronaut portrait.
+3. An irregular-tile mosaic of scikit-image's bundled CC0 ``chelsea`` photo
+   (``mosaicist image``): the same stones, kept off the photo's strong
+   boundaries, coloured from it and textured with the gravel they were cut from.
 """
 
 from __future__ import annotations
@@ -14,16 +17,21 @@ from pathlib import Path
 from mosaic2d.domain import rectangle
 from mosaic2d.errors import InputError
 from mosaic2d.fileio import check_writable, write_all
+from mosaic2d.image_quality import image_quality, picture_extent
 from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
 from mosaic2d.render import encode_png, layout_image, layout_svg
 from mosaic2d.resources import check_memory
+from mosaic2d.texture import stone_textures
 from mosaic2d.tilesets import load_tileset
 
 from .common import add_run_args, positive_int, progress_for, resolve, say, summary
 
 #: The demo's outputs, written into ``--out`` all or nothing once both runs are done.
-OUTPUTS = ("demo-stones.json", "demo-stones.svg", "demo-stones.png", "demo-classic.json", "demo-classic.png")
+OUTPUTS = ("demo-stones.json", "demo-stones.svg", "demo-stones.png", "demo-classic.json", "demo-classic.png",
+           "demo-image.json", "demo-image.svg", "demo-image.png")
+#: Tiles of the image demo (chelsea is 451 x 300 pixels).
+IMAGE_TILES = 300
 
 
 def add_args(p):
@@ -68,8 +76,21 @@ def run(args) -> int:
     progress.close()
     validate(classic)
     lines.append(summary(classic, seconds) + f" -> {out / 'demo-classic.png'}")
+
+    photo, stones = data.chelsea(), load_tileset("stones")
+    t0 = time.perf_counter()
+    picture = resolve("mosaic2d.image_mosaic:image_mosaic")(photo, stones, n=IMAGE_TILES, seed=args.seed,
+                                                              progress=progress, name="chelsea")
+    seconds = time.perf_counter() - t0
+    progress.close()
+    picture.stats["image_quality"] = image_quality(picture, photo, picture.params["tile_size_px"])
+    validate(picture)
+    lines.append(summary(picture, seconds) + f" -> {out / 'demo-image.png'}")
+    textured = layout_image(picture, pixel_scale=2.0, extent=picture_extent(photo), bevel=0.5,
+                            texture=stone_textures())
     contents = (dumps_layout(layout), layout_svg(layout), encode_png(layout_image(layout)),
-                dumps_layout(classic), encode_png(layout_image(classic, pixel_scale=1.0)))
+                dumps_layout(classic), encode_png(layout_image(classic, pixel_scale=1.0)),
+                dumps_layout(picture), layout_svg(picture), encode_png(textured))
     out.mkdir(exist_ok=True)
     write_all([(out / name, data) for name, data in zip(OUTPUTS, contents)])
     for line in lines:

@@ -271,11 +271,37 @@ def diversity_table(reports: Reports) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: ``bench image`` method -> README name.
+IMAGE_METHODS = {"graphcut": "graph cuts (Liu et al. 2010)", "hausner": "Hausner 2001"}
+
+
+def image_table(reports: Reports) -> str:
+    rows = reports.rows("image")
+    if not rows:
+        return _missing("image")
+
+    def method(r):
+        name = str(r.get("method"))
+        if name in IMAGE_METHODS:
+            return f"{IMAGE_METHODS[name]}, {r.get('side_px')} px squares"
+        on = not name.startswith("no-")
+        return f"this engine, {r.get('tiles')}, barriers {'on' if on else 'off'}"
+
+    head = ["picture", "method", "tiles", "coverage %", "straddling %", "CIEDE2000", "median s"]
+    body = [[f"{r.get('case')} ({r.get('size')})", method(r), str(r.get("n")), _fmt(r.get("coverage_%"), 2),
+             _fmt(r.get("straddling_%"), 1), _fmt(r.get("delta_e"), 2), _fmt(r.get("seconds"), 1)] for r in rows]
+    lines = [f"**Image mosaics** (`mosaicist bench image`; seed {_seeds(reports, rows)}; straddling: tiles with at least "
+             "10% of their pixels on each side of a strong boundary of the reference segmentation; CIEDE2000: mean "
+             "colour difference between the rendered mosaic and the picture, both blurred at half the tile size):",
+             "", *_table(head, body)]
+    return "\n".join(lines) + "\n"
+
+
 #: Generated README part -> renderer of the reports.
 RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
     "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
-    "diversity": diversity_table,
+    "diversity": diversity_table, "image": image_table,
 }
 
 

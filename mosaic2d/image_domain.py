@@ -85,6 +85,8 @@ def segment_regions(image: np.ndarray, tile_size: float, features: float) -> np.
         raise ValueError(f"features must be in (0, 1], got {features}")
     area = float(tile_size) ** 2
     seg = segmentation.felzenszwalb(image[..., :3], scale=area, sigma=0.8, min_size=max(16, int(area)))
+    if seg.max() == 0:  # one segment: no boundary at all
+        return np.zeros(seg.shape, dtype=np.int64)
     lo, hi = MERGE_THRESHOLD
     threshold = lo + (hi - lo) * (1.0 - features)
     rag = graph.rag_boundary(seg, colour_gradient(image).astype(np.float64))
