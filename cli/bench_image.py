@@ -1,7 +1,7 @@
 """``mosaicist bench image``: mosaics of one picture by every image method, on the same quality figures.
 
-For each picture, the engine (``mosaicist image``) with feature barriers on
-(``--features``) and off, the graph-cut classic mosaic (Liu et al. 2010)
+For each picture, the engine (``mosaicist image``) with feature barriers at
+each strength of ``--features`` and off, the graph-cut classic mosaic (Liu et al. 2010)
 and Hausner's CVT mosaic, at comparable tile counts: the engine packs
 ``--n`` tiles, and the square methods use squares of side
 ``sqrt(f x area / n)`` with ``f`` their usual coverage (:data:`SQUARE_COVERAGE`),
@@ -49,7 +49,8 @@ def add_args(p):
     p.add_argument("--methods", default=",".join(METHODS), help="comma-separated subset of: " + ", ".join(METHODS))
     p.add_argument("--tiles", default="stones", help="tile sets for the engine, comma-separated (default %(default)s)")
     p.add_argument("--n", type=int, default=1500, help="engine tiles per picture (default %(default)s)")
-    p.add_argument("--features", type=float, default=0.5, help="barrier strength of the barriers runs")
+    p.add_argument("--features", default="0.25,0.5",
+                   help="comma-separated barrier strengths, one barriers run each (default %(default)s)")
     p.add_argument("--max-side", type=int, help="shrink pictures to at most this many pixels on the long side (quick runs)")
     p.add_argument("--stages", help="engine stages, a prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--seed", type=int, default=1)
@@ -87,6 +88,12 @@ def rows(args):
     from baselines.hausner import hausner_mosaic
 
     methods = _pick(args.methods, METHODS, "method")
+    try:
+        strengths = [float(f) for f in args.features.split(",")]
+    except ValueError:
+        raise InputError(f"expected comma-separated numbers, got {args.features!r}", "--features") from None
+    if not all(0 < f <= 1 for f in strengths):
+        raise InputError(f"barrier strengths must be in (0, 1], got {args.features}", "--features")
     for case in _pick(args.cases, CASES, "case"):
         source, size = CASES[case]
         try:
@@ -101,10 +108,11 @@ def rows(args):
         runs = []
         for spec in args.tiles.split(","):
             tiles = load_tileset(spec)
-            for method, features in (("barriers", args.features), ("no-barriers", 0.0)):
-                if method in methods:
-                    runs.append((f"{method}-{spec}", spec, lambda t=tiles, f=features: image_mosaic(
-                        image, t, n=args.n, features=f, seed=args.seed, stages=args.stages, name=f"{case}.png")))
+            variants = [(f"barriers-{f:g}", f) for f in strengths] if "barriers" in methods else []
+            variants += [("no-barriers", 0.0)] if "no-barriers" in methods else []
+            for method, features in variants:
+                runs.append((f"{method}-{spec}", spec, lambda t=tiles, f=features: image_mosaic(
+                    image, t, n=args.n, features=f, seed=args.seed, stages=args.stages, name=f"{case}.png")))
         if "graphcut" in methods:
             runs.append(("graphcut", "square", lambda: classic_mosaic(image, tile_size=side["graphcut"], seed=args.seed)))
         if "hausner" in methods:

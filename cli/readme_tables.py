@@ -284,8 +284,9 @@ def image_table(reports: Reports) -> str:
         name = str(r.get("method"))
         if name in IMAGE_METHODS:
             return f"{IMAGE_METHODS[name]}, {r.get('side_px')} px squares"
-        on = not name.startswith("no-")
-        return f"this engine, {r.get('tiles')}, barriers {'on' if on else 'off'}"
+        if name.startswith("no-barriers"):
+            return f"this engine, {r.get('tiles')}, barriers off"
+        return f"this engine, {r.get('tiles')}, barriers `--features {name.split('-')[1]}`"
 
     head = ["picture", "method", "tiles", "coverage %", "straddling %", "CIEDE2000", "median s"]
     body = [[f"{r.get('case')} ({r.get('size')})", method(r), str(r.get("n")), _fmt(r.get("coverage_%"), 2),

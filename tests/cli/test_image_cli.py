@@ -64,9 +64,9 @@ def test_classic_reports_the_same_quality_figures(tmp_path, picture, capsys):
 def test_bench_image_scores_every_method_on_one_picture(tmp_path, capsys):
     out = tmp_path / "b"
     assert main(["bench", "image", "--cases", "chelsea", "--max-side", "150", "--tiles", "convex:6", "--n", "40",
-                 "--stages", "relax", "--repeat", "1", "--out", str(out)]) == 0
+                 "--stages", "relax", "--features", "0.5", "--repeat", "1", "--out", str(out)]) == 0
     rows = json.loads((out / "report.json").read_text())["rows"]
-    assert [r["method"] for r in rows] == ["barriers-convex:6", "no-barriers-convex:6", "graphcut", "hausner"]
+    assert [r["method"] for r in rows] == ["barriers-0.5-convex:6", "no-barriers-convex:6", "graphcut", "hausner"]
     for r in rows:
         assert 0 < r["coverage_%"] < 100 and 0 <= r["straddling_%"] <= 100 and r["delta_e"] > 0
         assert main(["check", r["_layout"]]) == 0
