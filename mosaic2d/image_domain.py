@@ -34,8 +34,8 @@ MERGE_THRESHOLD = (2.0, 12.0)
 THIN_RADIUS = 0.6
 #: ``--features`` value whose boundaries define "strong boundaries" in the straddling figure of every method.
 REFERENCE_FEATURES = 0.5
-#: Width of a barrier slit, in tile sizes: thin enough to cost little area, wide enough for robust geometry.
-SLIT_WIDTH = 0.02
+#: Width of a barrier slit, in tile sizes: its area counts as uncovered, so as thin as robust geometry allows.
+SLIT_WIDTH = 0.002
 #: Tiles start at least this far (in tile sizes) from the domain boundary and the barrier slits.
 BARRIER_CLEARANCE = 0.35
 #: Smallest-to-largest desired tile size at ``--adaptive`` 1.
@@ -185,7 +185,7 @@ class ImageDomain(PlaneDomain):
     def barrier_samples(self, spacing: float) -> np.ndarray:
         """Samples of the outline's rings and, once, of every feature line (a two-sided barrier, section 5.3).
 
-        The slits' two sides lie a fiftieth of a tile apart; sampling their
+        The slits' two sides lie a five-hundredth of a tile apart; sampling their
         centre line instead of both sides halves the barrier points of the
         partition without letting a tile's samples between them.
         """
