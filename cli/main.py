@@ -24,6 +24,7 @@ COMMANDS = {
     "check": ("cli.check", "check a layout JSON: overlaps, containment, coverage"),
     "demo": ("cli.demo", "small representative runs on bundled data, outputs in the current folder"),
     "bench": ("cli.bench", "benchmarks that print the comparison tables"),
+    "compare": ("cli.compare", "run a comparison suite and write its report (tables beside the papers' figures)"),
     "readme": ("cli.readme_tables", "render the README's benchmark figures from the committed reports"),
 }
 

@@ -1,0 +1,84 @@
+"""``mosaicist compare SUITE``: a suite's runs, cached, then the report (:mod:`comparison`).
+
+Every (run, seed) job not already finished in ``OUT/runs`` runs here, in
+``--jobs`` local processes or on the Dask cluster at ``--scheduler``; then
+every layout is checked and every figure recomputed from the files, and the
+report is written: ``report.html``, ``report.md``, ``results.csv``,
+``results.json`` and ``plots/``. Exit code 0 when every job succeeded and
+passed its checks, 1 when any failed (the report shows which, and why).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from comparison.execute import Job, run_jobs
+from comparison.figures import Summary, outcome
+from comparison.plots import draw
+from comparison.report import ours, status, write_report
+from comparison.store import Store, job_key, package_version
+from comparison.suite import check_inputs, load_suite, shipped_suites
+from mosaic2d.errors import InputError
+from mosaic2d.fileio import check_writable
+
+from .common import positive_int, say
+
+
+def add_args(p):
+    p.add_argument("suite", help=f"a shipped suite ({', '.join(shipped_suites())}) or a suite .toml file")
+    p.add_argument("-o", "--out", help="report folder (default compare-SUITE); finished runs in it are reused")
+    p.add_argument("--jobs", type=positive_int, default=1, help="local worker processes (default %(default)s)")
+    p.add_argument("--scheduler", help="address of a Dask distributed scheduler to run the jobs on, "
+                                       "e.g. tcp://host:8786 (instead of --jobs)")
+    p.add_argument("--seeds", type=positive_int, help="run every run with seeds 1..K instead of the suite's")
+    p.add_argument("--force", action="store_true", help="rerun every job, even those finished before")
+    p.add_argument("--data", help="folder {data} stands for in the suite (default the suite's, ../shared/data)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _command(args) -> str:
+    parts = ["mosaicist compare", args.suite]
+    parts += [f"--seeds {args.seeds}"] if args.seeds else []
+    parts += [f"--scheduler {args.scheduler}"] if args.scheduler else [f"--jobs {args.jobs}"]
+    return " ".join(parts)
+
+
+def run(args) -> int:
+    if args.scheduler and args.jobs != 1:
+        raise InputError("give --jobs or --scheduler, not both", "--jobs")
+    suite = load_suite(args.suite, data=args.data, seeds=args.seeds)
+    check_inputs(suite)
+    out = Path(args.out or f"compare-{suite.name}")
+    if out.exists() and not out.is_dir():
+        raise InputError("is a file, expected a folder", str(out))
+    out.mkdir(parents=True, exist_ok=True)
+    check_writable(out / "report.html")
+    store, version = Store(out), package_version()
+    keys = {(run.id, seed): job_key(run.config(seed), version) for run in suite.runs for seed in run.seeds}
+    jobs = {key: Job(key, run.config(seed)) for run in suite.runs for seed in run.seeds
+            for key in [keys[run.id, seed]]}
+    todo = [job for key, job in jobs.items() if args.force or not store.finished(key)]
+    todo.sort(key=lambda job: -(job.config["n"] or 0))  # largest first, so no long job starts last
+    say(f"{suite.name}: {len(suite.runs)} runs, {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
+        f"{len(todo)} to run")
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    with tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="runs", unit="run", file=sys.stderr,
+              disable=args.quiet, dynamic_ncols=True) as bar:
+        for result in run_jobs(todo, processes=args.jobs, scheduler=args.scheduler):
+            store.save(result)
+            bar.set_postfix_str(f"{result['config']['method']} seed {result['config']['seed']}: {result['status']}")
+            bar.update()
+    summaries = {run.id: Summary(run, tuple(outcome(run, seed, keys[run.id, seed], store) for seed in run.seeds))
+                 for run in suite.runs}
+    plots = [draw(plot, summaries, out / "plots") for plot in suite.plots]
+    meta = {"version": version, "command": _command(args)}
+    write_report(suite, summaries, plots, meta, out)
+    for s in summaries.values():
+        paper = "" if s.run.paper is None else f" (paper {s.run.paper.value:g})"
+        say(f"  {s.run.id}: {ours(s)}{paper} {status(s)}")
+    say(f"{len(todo)} jobs run in {time.perf_counter() - t0:.0f} s; report: {out / 'report.html'}")
+    return 1 if any(s.failed for s in summaries.values()) else 0

@@ -1,0 +1,146 @@
+"""Running jobs: here, in local processes (``--jobs N``) or on a Dask cluster (``--scheduler ADDRESS``).
+
+A job is one run with one seed. :func:`execute` runs it wherever it is
+sent and returns everything as data (the layout JSON text, the picture's
+PNG bytes, the seconds, the error if any), so that workers need no access
+to the report folder: the caller writes the results (:class:`comparison.store.Store`).
+A job is a pure function of its configuration, so the three ways of
+running give the same layouts.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from multiprocessing import get_context
+from typing import Iterable, Iterator
+
+from mosaic2d.errors import InputError
+
+#: Seconds to wait for a Dask scheduler to answer.
+DASK_TIMEOUT = 20.0
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run with one seed: its cache key and configuration (:meth:`comparison.suite.Run.config`)."""
+
+    key: str
+    config: dict
+
+
+def execute(job: Job) -> dict:
+    """Run a job; never raises for a failure of the method itself.
+
+    Returns
+    -------
+    dict
+        ``key``, ``config``, ``status`` (``ok`` or ``failed``), ``error``
+        (one line, or None), ``traceback``, ``seconds`` (the method call
+        alone, not loading its inputs), ``layout`` (JSON text) and
+        ``picture`` (PNG bytes), the last two None on failure.
+    """
+    from mosaic2d.layout_io import dumps_layout
+    from mosaic2d.render import encode_png
+
+    from .methods import INPUTS, METHODS, picture
+
+    config = job.config
+    out = {"key": job.key, "config": config, "status": "failed", "error": None, "traceback": None, "seconds": None,
+           "layout": None, "picture": None}
+    try:
+        method = METHODS[config["method"]]
+        args = [INPUTS[name].load({f: v for f, v in config["inputs"].items() if f in INPUTS[name].fields})
+                for name in method.inputs]
+        options = dict(config["params"])
+        if method.counted and config["n"] is not None:
+            options["n"] = config["n"]
+        function = method.resolve()
+        t0 = time.perf_counter()
+        layout = function(*args, seed=config["seed"], **options)
+        out["seconds"] = round(time.perf_counter() - t0, 2)
+        out["layout"] = dumps_layout(layout)
+        out["picture"] = encode_png(picture(layout))
+        out["status"] = "ok"
+    except Exception as exc:  # a crashed run is reported, never dropped
+        out.update(error=one_line(exc), traceback=traceback.format_exc(limit=-8), layout=None, picture=None)
+    return out
+
+
+def one_line(exc: BaseException) -> str:
+    """``ExceptionType: first line of its message``."""
+    lines = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
+
+
+def crashed(job: Job, exc: BaseException) -> dict:
+    """The result of a job whose worker died or could not run it."""
+    return {"key": job.key, "config": job.config, "status": "failed", "error": f"worker failed: {one_line(exc)}",
+            "traceback": None, "seconds": None, "layout": None, "picture": None}
+
+
+def run_jobs(jobs: Iterable[Job], *, processes: int = 1, scheduler: str | None = None) -> Iterator[dict]:
+    """Results of :func:`execute` on every job, in the order they finish.
+
+    Parameters
+    ----------
+    jobs : iterable of Job
+    processes : int
+        Local worker processes; 1 runs in this process.
+    scheduler : str, optional
+        Address of a ``dask.distributed`` scheduler (e.g. ``tcp://host:8786``);
+        the jobs go there instead.
+
+    Raises
+    ------
+    InputError
+        If the scheduler cannot be reached.
+    """
+    jobs = list(jobs)
+    if scheduler:
+        yield from _on_dask(jobs, scheduler)
+    elif processes > 1:
+        yield from _in_processes(jobs, processes)
+    else:
+        yield from map(execute, jobs)
+
+
+def _single_thread() -> None:
+    """Worker start-up: one compiled-solver thread per process, so N processes use N cores."""
+    from mosaic2d.lp_active import set_threads
+
+    set_threads(1)
+
+
+def _in_processes(jobs: list[Job], processes: int) -> Iterator[dict]:
+    # spawn, not fork: the parent may hold threads (numba's, tqdm's) that a fork would copy mid-state
+    pool = ProcessPoolExecutor(max_workers=min(processes, len(jobs)) or 1, mp_context=get_context("spawn"),
+                               initializer=_single_thread)
+    try:
+        futures = {pool.submit(execute, job): job for job in jobs}
+        for future in as_completed(futures):
+            exc = future.exception()
+            yield crashed(futures[future], exc) if exc else future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _on_dask(jobs: list[Job], address: str) -> Iterator[dict]:
+    try:
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
+    except ImportError:  # pragma: no cover
+        raise InputError("needs dask.distributed (pip install 'dask[distributed]')", "--scheduler") from None
+    try:
+        client = Client(address, timeout=DASK_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler ({exc})", address) from None
+    try:
+        futures = {client.submit(execute, job, pure=False): job for job in jobs}
+        for future in dask_completed(list(futures)):
+            exc = future.exception()
+            yield crashed(futures[future], exc) if exc else future.result()
+    finally:
+        client.close()

@@ -1,0 +1,163 @@
+"""The methods a suite can run, and the inputs they are called with: adding a method is one entry.
+
+A method is ``function(*inputs, seed=S, [n=N,] **params) -> Layout``: its
+positional inputs are built from a run's fields by :data:`INPUTS` in the
+order the method names them, ``n`` is passed to the methods that count
+tiles, ``params`` are the run's ``[params]`` table as keyword arguments.
+
+::
+
+    METHODS["name"] = Method("package.module:function", ("image", "tiles"), "Author et al. YEAR")
+
+registers a method taking an image and a tile set (the slot for the image
+mosaics with irregular tiles of issue 10).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from mosaic2d.domain import load_domain
+from mosaic2d.errors import InputError
+from mosaic2d.fileio import require_file
+from mosaic2d.render import layout_image
+from mosaic2d.tilesets import load_tileset
+
+#: Long side, in pixels, of every run's picture.
+PICTURE_SIZE = 1024
+
+
+@dataclass(frozen=True)
+class Input:
+    """One positional input of a method, built from a run's fields.
+
+    Attributes
+    ----------
+    fields : mapping of str to type
+        The run fields this input reads, with their TOML types; the first
+        is required, the others optional.
+    load : callable
+        ``load(values) -> object``, ``values`` the run's fields of this input.
+    check : callable, optional
+        ``check(values)``, a cheap check before any run starts, raising
+        :class:`~mosaic2d.errors.InputError`; default ``load`` itself.
+    """
+
+    fields: Mapping[str, type]
+    load: Callable[[dict], Any]
+    check: Callable[[dict], Any] | None = None
+
+    def validate(self, values: dict) -> None:
+        (self.check or self.load)(values)
+
+
+@dataclass(frozen=True)
+class Method:
+    """A registered method.
+
+    Attributes
+    ----------
+    function : str
+        ``"package.module:function"``, imported when first run.
+    inputs : tuple of str
+        Keys of :data:`INPUTS`, in the order of the positional arguments.
+    label : str
+        How reports name it.
+    counted : bool
+        Whether it takes the tile count ``n``.
+    """
+
+    function: str
+    inputs: tuple[str, ...]
+    label: str
+    counted: bool = field(default=True)
+
+    def resolve(self) -> Callable:
+        import importlib
+
+        module, _, name = self.function.partition(":")
+        return getattr(importlib.import_module(module), name)
+
+
+def _load_image(values: dict) -> np.ndarray:
+    """A run's picture as ``(rows, cols, 3) uint8`` RGB, resized to ``size = [w, h]`` if given.
+
+    ``skimage:NAME`` is one of scikit-image's bundled pictures (``skimage.data.NAME``).
+    """
+    import cv2
+
+    spec = values["image"]
+    if spec.startswith("skimage:"):
+        from skimage import data
+
+        image = getattr(data, spec[len("skimage:"):])()[..., :3]
+    else:
+        from mosaic2d.raster import read_image
+
+        image = cv2.cvtColor(read_image(spec, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+    if "size" in values:
+        w, h = values["size"]
+        interp = cv2.INTER_AREA if image.shape[1] > w else cv2.INTER_CUBIC
+        image = cv2.resize(image, (int(w), int(h)), interpolation=interp)
+    return np.ascontiguousarray(image)
+
+
+def _check_image(values: dict) -> None:
+    spec = values["image"]
+    if spec.startswith("skimage:"):
+        from skimage import data
+
+        if not callable(getattr(data, spec[len("skimage:"):], None)):
+            raise InputError(f"no picture {spec[len('skimage:'):]!r} in skimage.data", "image")
+    else:
+        require_file(spec)
+    size = values.get("size")
+    if size is not None and not (isinstance(size, list) and len(size) == 2
+                                 and all(isinstance(v, int) and v > 0 for v in size)):
+        raise InputError(f"size must be [width, height] in pixels, got {size!r}", "size")
+
+
+def _load_mesh(values: dict):
+    from surface.domain import load_surface
+
+    options = {k: values[k] for k in ("feature_angle", "orient") if k in values}
+    return load_surface(values["mesh"], **options)
+
+
+#: Input name -> how a run's fields make it.
+INPUTS: dict[str, Input] = {
+    "domain": Input({"domain": str}, lambda v: load_domain(v["domain"])),
+    "tiles": Input({"tiles": str}, lambda v: load_tileset(v["tiles"])),
+    "mesh": Input({"mesh": str, "feature_angle": float, "orient": str}, _load_mesh, lambda v: require_file(v["mesh"])),
+    "image": Input({"image": str, "size": list}, _load_image, _check_image),
+}
+
+#: Method name -> how to run it. Register image mosaics with irregular tiles (issue 10) here as
+#: ``Method("mosaic2d.<module>:<function>", ("image", "tiles"), "<label>")``.
+METHODS: dict[str, Method] = {
+    "hu2016": Method("mosaic2d.engine:pack", ("domain", "tiles"), "Hu et al. 2016 (this engine)"),
+    "hu2016-surface": Method("mosaic2d.engine:pack", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
+    "animosaics": Method("baselines.cvt:animosaics", ("domain", "tiles"), "Animosaics (Smith et al. 2005)"),
+    "fritzsche": Method("baselines.cvt:fritzsche", ("domain", "tiles"), "Fritzsche et al. 2005"),
+    "graphcut": Method("baselines.graphcut:classic_mosaic", ("image",), "Liu et al. 2010 (graph cuts)", counted=False),
+    "hausner": Method("baselines.hausner:hausner_mosaic", ("image",), "Hausner 2001", counted=False),
+}
+
+
+def picture(layout) -> np.ndarray:
+    """A run's picture, ``(rows, cols, 3) uint8``: the layout drawn flat, or rendered on its mesh."""
+    mesh = getattr(layout.domain, "mesh", None)
+    if mesh is None:
+        return layout_image(layout, size=PICTURE_SIZE)
+    from surface.export import tile_colours
+    from surface.render import render
+
+    names = sorted({t.shape for t in layout.tiles})
+    shapes = np.array([names.index(t.shape) for t in layout.tiles], dtype=int)
+    normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)
+    return render(mesh, [t.polygon for t in layout.tiles], tile_colours(shapes, rng=layout.seed), normals=normals,
+                  size=(PICTURE_SIZE, PICTURE_SIZE))
+
