@@ -1,0 +1,103 @@
+"""Running jobs: local processes and a Dask cluster give the same results; an interrupted compare resumes."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from comparison.execute import Job, execute
+from comparison.store import Store, job_key
+from comparison.suite import load_suite
+
+from .conftest import compare, results
+
+ROOT = Path(__file__).resolve().parents[2]
+
+SMALL = """
+seeds = [1, 2]
+[defaults]
+method = "hu2016"
+domain = "rect:5x5"
+n = 20
+tiles = "convex"
+params = { stages = "relax", iterations = 3, relax_cycles = 0 }
+[[runs]]
+id = "a"
+[[runs]]
+id = "b"
+n = 16
+"""
+
+
+def _without_seconds(out: Path) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in results(out)]
+
+
+def test_processes_and_a_dask_cluster_give_identical_results(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    suite = tmp_path / "small.toml"
+    suite.write_text(SMALL)
+    assert compare(suite, tmp_path / "local", "--jobs", "2") == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        assert compare(suite, tmp_path / "dask", "--scheduler", cluster.scheduler_address) == 0
+    local, dask = _without_seconds(tmp_path / "local"), _without_seconds(tmp_path / "dask")
+    assert len(local) == 4 and all(r["status"] == "ok" for r in local)
+    assert local == dask
+    for row in local:  # the same tiles in the same places, not merely the same summary
+        a, b = (Store(tmp_path / w).folder(row["key"]) / "layout.json" for w in ("local", "dask"))
+        assert _tiles(a) == _tiles(b)
+
+
+def _tiles(path: Path) -> list:
+    return json.loads(path.read_text())["tiles"]
+
+
+def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("dask.distributed")
+    monkeypatch.setattr("comparison.execute.DASK_TIMEOUT", 1.0)
+    suite = tmp_path / "small.toml"
+    suite.write_text(SMALL)
+    assert compare(suite, tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9") == 2
+    assert capsys.readouterr().err.startswith("mosaicist: error: tcp://127.0.0.1:9: cannot reach the Dask scheduler")
+
+
+def test_a_killed_compare_resumes_without_redoing_finished_jobs(tmp_path, capsys):
+    suite = tmp_path / "six.toml"
+    suite.write_text(SMALL.replace("seeds = [1, 2]", "seeds = [1, 2, 3]"))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cli.main", "compare", str(suite), "-o", str(out), "--quiet"],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    records = out / "runs"
+    deadline = time.monotonic() + 120
+    while not list(records.glob("*/record.json")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = {p: p.stat().st_mtime_ns for p in records.glob("*/record.json")}
+    assert 1 <= len(done) < 6, "the kill came after every job had finished"
+    assert compare(suite, out) == 0
+    assert f"6 jobs, {len(done)} already done, {6 - len(done)} to run" in capsys.readouterr().out
+    assert {p: p.stat().st_mtime_ns for p in done} == done
+    assert len(list(records.glob("*/record.json"))) == 6 and all(r["status"] == "ok" for r in results(out))
+
+
+def test_key_is_the_full_configuration_and_the_version(tmp_path):
+    suite = tmp_path / "small.toml"
+    suite.write_text(SMALL)
+    a, b = load_suite(str(suite)).runs
+    keys = {job_key(a.config(1)), job_key(a.config(2)), job_key(b.config(1)), job_key(a.config(1), "9.9")}
+    assert len(keys) == 4
+    assert job_key(a.config(1)) == job_key(load_suite(str(suite)).runs[0].config(1))
+
+
+def test_a_failing_method_is_a_result_not_an_exception():
+    result = execute(Job("k", {"method": "hu2016", "inputs": {"domain": "square", "tiles": "convex"}, "n": 0,
+                               "params": {}, "seed": 1}))
+    assert result["status"] == "failed" and result["layout"] is None and result["error"].startswith("InputError")
