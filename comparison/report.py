@@ -26,7 +26,7 @@ from .methods import METHODS
 from .suite import PAPER_METRICS, Suite
 
 #: Thumbnail height in the HTML tables, pixels.
-THUMB = 72
+THUMB = 56
 CSV_FIELDS = ("suite", "figure", "run", "label", "method", "seed", "status", "error", "coverage_%", "tiles", "seconds",
               "paper", "paper_metric", "paper_source", "inputs", "n", "params", "key", "layout", "picture")
 
@@ -143,11 +143,12 @@ body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2em auto;m
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
 table{border-collapse:collapse;font-size:.86em;width:100%}
 th,td{border:1px solid #ccc;padding:.3em .5em;text-align:left;vertical-align:middle}
-th{background:#f2f2f2}td.num{text-align:right;font-variant-numeric:tabular-nums}
+th{background:#f2f2f2}td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+td.pictures{white-space:nowrap}
 tr.failed td{background:#fde8e8}td.status.ok{color:#1a7f37;font-weight:600}
 .failed td.status,.error{color:#b00020;font-weight:600}ul.errors{color:#b00020;font-size:.86em}
 img.thumb{height:THUMBpx;margin:1px;border:1px solid #999}.plots img{max-width:48%;margin:.5em 1%}
-p.meta{font-size:.86em;color:#555}
+p.meta{font-size:.86em;color:#555}div.wide{overflow-x:auto}
 """.replace("THUMB", str(THUMB))
 
 
@@ -159,7 +160,7 @@ def page(suite: Suite, summaries: dict[str, Summary], plots: list[Path], meta: d
            f'<p class="meta">{esc(_provenance(meta))}</p>']
     numeric = {"ours", "paper", "ours − paper", "coverage %", "tiles", "seconds"}
     for figure, runs in suite.figures().items():
-        out += [f"<h2>{esc(figure)}</h2>", "<table><tr>" + "".join(f"<th>{h}</th>" for h in _HEADER)
+        out += [f"<h2>{esc(figure)}</h2>", '<div class="wide"><table><tr>' + "".join(f"<th>{h}</th>" for h in _HEADER)
                 + "<th>pictures</th></tr>"]
         failures = []
         for r in runs:
@@ -180,8 +181,8 @@ def page(suite: Suite, summaries: dict[str, Summary], plots: list[Path], meta: d
                 if not o.ok:
                     failures.append(f"<li><code>{esc(r.id)}</code> seed {o.seed}: {esc(o.error or '')}</li>")
             row_class = ' class="failed"' if s.failed else ""
-            out.append(f"<tr{row_class}>" + "".join(cells) + f"<td>{' '.join(thumbs)}</td></tr>")
-        out.append("</table>")
+            out.append(f"<tr{row_class}>" + "".join(cells) + f'<td class="pictures">{" ".join(thumbs)}</td></tr>')
+        out.append("</table></div>")
         if failures:
             out.append('<ul class="errors">' + "".join(failures) + "</ul>")
     if plots:

@@ -106,3 +106,29 @@ def test_a_layout_failing_its_check_is_reported_failed(tiny_copy):
     assert compare(tiny, out) == 1  # the job is cached; its layout is rechecked all the same
     row = results(out)[0]
     assert row["status"] == "failed" and "overlapping tile pairs" in row["error"] and row["coverage_%"] == ""
+
+
+def test_a_surface_run_reports_its_size_ratios(tmp_path, monkeypatch):
+    import trimesh
+
+    monkeypatch.setattr("comparison.methods.PICTURE_SIZE", 192)  # the mesh renderer is slow at full size
+    trimesh.creation.icosphere(subdivisions=2).export(tmp_path / "sphere.obj")
+    suite = tmp_path / "surface.toml"
+    suite.write_text(f"""
+[[runs]]
+id = "sphere"
+method = "hu2016-surface"
+mesh = "{tmp_path / 'sphere.obj'}"
+tiles = "convex"
+n = 20
+params = {{ stages = "relax", iterations = 3, relax_cycles = 0 }}
+[[plots]]
+kind = "size-ratio"
+runs = ["sphere"]
+""")
+    out = tmp_path / "out"
+    assert compare(suite, out) == 0
+    job = json.loads((out / "results.json").read_text())["runs"][0]["jobs"][0]
+    assert job["status"] == "ok" and sum(job["size_ratio_histogram"]) == job["tiles"] == 20
+    assert len(job["size_ratio_bins"]) == len(job["size_ratio_histogram"]) + 1
+    assert [p.name.split("-")[0] for p in (out / "plots").glob("*.png")] == ["size"]
