@@ -61,7 +61,7 @@ def rows(suite: Suite, summaries: dict[str, Summary]) -> list[dict]:
             out.append({
                 "suite": suite.name, "figure": r.figure, "run": r.id, "label": r.label, "method": r.method,
                 "seed": o.seed, "status": o.status, "error": o.error or "",
-                "coverage_%": "" if o.coverage is None else round(o.coverage, 4), "tiles": o.tiles or "",
+                "coverage_%": "" if o.coverage is None else round(o.coverage, 4), "tiles": "" if o.tiles is None else o.tiles,
                 "seconds": "" if o.seconds is None else o.seconds, "paper": "" if r.paper is None else r.paper.value,
                 "paper_metric": "" if r.paper is None else r.paper.metric,
                 "paper_source": "" if r.paper is None else r.paper.source,

@@ -30,6 +30,7 @@ any other field is an error. Shipped suites live in ``comparison/suites/``;
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import sys
 from dataclasses import dataclass
@@ -175,7 +176,7 @@ def _suite(doc: dict, name: str, source: str, data: str | None, seeds: int | Non
         if run.id in {r.id for r in runs}:
             raise InputError("run id used twice", f"run {run.id!r}")
         if seeds is not None:
-            run = Run(**{**run.__dict__, "seeds": tuple(range(1, seeds + 1))})
+            run = dataclasses.replace(run, seeds=tuple(range(1, seeds + 1)))
         runs.append(run)
     plots = tuple(_plot(entry, k, runs) for k, entry in enumerate(doc.get("plots", [])))
     return Suite(name, doc.get("title", name), doc.get("description", ""), source, tuple(runs), plots)
