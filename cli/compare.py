@@ -57,8 +57,8 @@ def run(args) -> int:
     check_writable(out / "report.html")
     store, version = Store(out), package_version()
     keys = {(run.id, seed): job_key(run.config(seed), version) for run in suite.runs for seed in run.seeds}
-    jobs = {key: Job(key, run.config(seed)) for run in suite.runs for seed in run.seeds
-            for key in [keys[run.id, seed]]}
+    jobs = {keys[run.id, seed]: Job(keys[run.id, seed], run.config(seed)) for run in suite.runs for seed in run.seeds}
+    names = {key: f"{run_id} seed {seed}" for (run_id, seed), key in reversed(keys.items())}  # a shared job: first run
     todo = [job for key, job in jobs.items() if args.force or not store.finished(key)]
     todo.sort(key=lambda job: -(job.config["n"] or 0))  # largest first, so no long job starts last
     say(f"{suite.name}: {len(suite.runs)} runs, {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
@@ -70,7 +70,7 @@ def run(args) -> int:
               disable=args.quiet, dynamic_ncols=True) as bar:
         for result in run_jobs(todo, processes=args.jobs, scheduler=args.scheduler):
             store.save(result)
-            bar.set_postfix_str(f"{result['config']['method']} seed {result['config']['seed']}: {result['status']}")
+            bar.set_postfix_str(f"{names[result['key']]}: {result['status']}")
             bar.update()
     summaries = {run.id: Summary(run, tuple(outcome(run, seed, keys[run.id, seed], store) for seed in run.seeds))
                  for run in suite.runs}

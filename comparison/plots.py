@@ -73,7 +73,8 @@ def _method_bars(fig: Figure, summaries: list[Summary]) -> None:
     ax.set_ylabel("coverage %")
     ax.set_ylim(0, 100)
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right")
+    fig.set_size_inches(6.4, 4.8)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2)
 
 
 def _panels(fig: Figure, count: int):

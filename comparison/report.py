@@ -166,10 +166,12 @@ def page(suite: Suite, summaries: dict[str, Summary], plots: list[Path], meta: d
         for r in runs:
             s = summaries[r.id]
             cells = []
+            per_seed = ", ".join(f"seed {o.seed}: {_number(o.metric(s.metric))}" for o in s.outcomes)
             for head, text in zip(_HEADER, _cells(s)):
                 kind = "num" if head in numeric else ("status " + ("ok" if not s.failed else "bad")) \
                     if head == "status" else ""
-                cells.append(f'<td class="{kind}">{esc(text)}</td>')
+                tip = f' title="{esc(per_seed)}"' if head == "ours" else ""
+                cells.append(f'<td class="{kind}"{tip}>{esc(text)}</td>')
             thumbs = []
             for o in s.outcomes:
                 uri = _thumbnail(folder / "runs" / o.key / "picture.png") if o.ok else None
