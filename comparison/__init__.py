@@ -8,6 +8,7 @@ cluster, and keeps each finished job in a cache keyed by a hash of its
 configuration and the package version (:mod:`comparison.store`).
 :mod:`comparison.figures` recomputes every number from the saved layouts
 after checking each of them, and :mod:`comparison.report` and
-:mod:`comparison.plots` write the report. ``mosaicist compare`` is the
-command (:mod:`cli.compare`).
+:mod:`comparison.plots` write the report; :mod:`comparison.browser` checks it
+opens offline in headless Chromium. ``mosaicist compare`` is the command
+(:mod:`cli.compare`).
 """

@@ -15,6 +15,7 @@ mosaics with irregular tiles of issue 10).
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
@@ -76,8 +77,6 @@ class Method:
     counted: bool = field(default=True)
 
     def resolve(self) -> Callable:
-        import importlib
-
         module, _, name = self.function.partition(":")
         return getattr(importlib.import_module(module), name)
 
@@ -111,13 +110,13 @@ def _check_image(values: dict) -> None:
         from skimage import data
 
         if not callable(getattr(data, spec[len("skimage:"):], None)):
-            raise InputError(f"no picture {spec[len('skimage:'):]!r} in skimage.data", "image")
+            raise InputError(f"no picture {spec[len('skimage:'):]!r} in skimage.data")
     else:
         require_file(spec)
     size = values.get("size")
     if size is not None and not (isinstance(size, list) and len(size) == 2
                                  and all(isinstance(v, int) and v > 0 for v in size)):
-        raise InputError(f"size must be [width, height] in pixels, got {size!r}", "size")
+        raise InputError(f"size must be [width, height] in pixels, got {size!r}")
 
 
 def _load_mesh(values: dict):

@@ -80,3 +80,11 @@ def test_unknown_suite_names_the_shipped_ones(capsys):
     assert main(["compare", "nosuch", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("mosaicist: error: nosuch: no such suite (shipped: ") and "hu2016" in err
+
+
+def test_bad_picture_size_is_reported_once(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text('[[runs]]\nid = "a"\nmethod = "hausner"\nimage = "skimage:astronaut"\nsize = [0, 5]\n')
+    assert main(["compare", str(path), "-o", str(tmp_path / "out"), "--quiet"]) == 2
+    assert capsys.readouterr().err == (f"mosaicist: error: {path}: run 'a': image: size must be [width, height] in "
+                                       "pixels, got [0, 5]\n")
