@@ -39,10 +39,8 @@ def add_args(p):
 
 
 def _command(args) -> str:
-    parts = ["mosaicist compare", args.suite]
-    parts += [f"--seeds {args.seeds}"] if args.seeds else []
-    parts += [f"--scheduler {args.scheduler}"] if args.scheduler else [f"--jobs {args.jobs}"]
-    return " ".join(parts)
+    """The command that makes this report (where the jobs ran does not change their results)."""
+    return " ".join(["mosaicist compare", args.suite] + ([f"--seeds {args.seeds}"] if args.seeds else []))
 
 
 def run(args) -> int:

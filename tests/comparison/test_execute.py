@@ -69,8 +69,8 @@ def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
 
 
 def test_a_killed_compare_resumes_without_redoing_finished_jobs(tmp_path, capsys):
-    suite = tmp_path / "six.toml"
-    suite.write_text(SMALL.replace("seeds = [1, 2]", "seeds = [1, 2, 3]"))
+    suite = tmp_path / "four.toml"
+    suite.write_text(SMALL)
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "cli.main", "compare", str(suite), "-o", str(out), "--quiet"],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -81,11 +81,11 @@ def test_a_killed_compare_resumes_without_redoing_finished_jobs(tmp_path, capsys
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     done = {p: p.stat().st_mtime_ns for p in records.glob("*/record.json")}
-    assert 1 <= len(done) < 6, "the kill came after every job had finished"
+    assert 1 <= len(done) < 4, "the kill came after every job had finished"
     assert compare(suite, out) == 0
-    assert f"6 jobs, {len(done)} already done, {6 - len(done)} to run" in capsys.readouterr().out
+    assert f"4 jobs, {len(done)} already done, {4 - len(done)} to run" in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in done} == done
-    assert len(list(records.glob("*/record.json"))) == 6 and all(r["status"] == "ok" for r in results(out))
+    assert len(list(records.glob("*/record.json"))) == 4 and all(r["status"] == "ok" for r in results(out))
 
 
 def test_key_is_the_full_configuration_and_the_version(tmp_path):
