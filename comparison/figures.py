@@ -34,7 +34,8 @@ class Outcome:
     """One job (a run with one seed) as the report shows it; every number recomputed.
 
     ``coverage`` is in percent; ``size_ratio`` is the Fig. 5c-d histogram
-    (counts per bin of ``size_bins``) on surfaces, else None.
+    (counts per bin of ``size_bins``) on surfaces, else None, and
+    ``size_share`` the share of tiles whose ratio is in [0.7, 1.2].
     """
 
     run: Run
@@ -48,6 +49,7 @@ class Outcome:
     shapes: dict[str, int] = field(default_factory=dict)
     size_ratio: list[int] | None = None
     size_bins: list[float] | None = None
+    size_share: float | None = None
 
     @property
     def ok(self) -> bool:
@@ -84,15 +86,15 @@ def outcome(run: Run, seed: int, key: str, store: Store) -> Outcome:
         return Outcome(run, seed, key, "failed", error="check failed: " + "; ".join(report.problems),
                        seconds=record["seconds"])
     shapes = dict(sorted(Counter(t["shape"] for t in doc["tiles"]).items()))
-    ratio = bins = None
+    ratio = bins = share = None
     if doc["domain"]["kind"] == "surface":
         from cli.surface import surface_stats
 
         layout = layout_from_dict(doc, str(path))
         stats = surface_stats(layout.domain, layout)["size_ratio"]
-        ratio, bins = stats["histogram"], stats["bins"]
+        ratio, bins, share = stats["histogram"], stats["bins"], stats["share_0.7_1.2"]
     return Outcome(run, seed, key, "ok", seconds=record["seconds"], coverage=100.0 * report.coverage,
-                   tiles=report.n_tiles, shapes=shapes, size_ratio=ratio, size_bins=bins)
+                   tiles=report.n_tiles, shapes=shapes, size_ratio=ratio, size_bins=bins, size_share=share)
 
 
 @dataclass(frozen=True)

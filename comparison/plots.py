@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from .figures import Summary, tileset_reference
 from .methods import METHODS
@@ -96,7 +97,8 @@ def _tile_frequency(fig: Figure, summaries: list[Summary]) -> None:
         if len(values):
             ax.axhline(values.sum() / len(values), color="k", ls="--", lw=1, label="fair share")
             ax.legend(fontsize=7)
-        ax.set_title(f"{s.run.label} ({len(s.good)} seeds)", fontsize=9)
+        ax.set_title(f"{s.run.label} ({len(s.good)} seed{'s' * (len(s.good) != 1)})", fontsize=9)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("shape, most used first")
         ax.set_ylabel("tiles per run")
 
@@ -112,7 +114,7 @@ def _size_ratio(fig: Figure, summaries: list[Summary]) -> None:
         share = counts / max(counts.sum(), 1)
         ax.axvspan(0.7, 1.2, color="#dddddd")
         ax.bar(bins[:-1], share, width=np.diff(bins), align="edge", color=COLOURS[2], edgecolor="white")
-        inside = share[(bins[:-1] >= 0.7 - 1e-9) & (bins[1:] <= 1.2 + 1e-9)].sum()
+        inside = np.mean([o.size_share for o in runs])
         ax.set_title(f"{s.run.label}: {100 * inside:.0f}% in [0.7, 1.2]", fontsize=9)
         ax.set_xlabel("tile size / DTS")
         ax.set_ylabel("share of tiles")

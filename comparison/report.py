@@ -88,6 +88,7 @@ def document(suite: Suite, summaries: dict[str, Summary], plots: list[Path], met
             "jobs": [{"seed": o.seed, "key": o.key, "status": o.status, "error": o.error, "coverage_%": o.coverage,
                       "tiles": o.tiles, "seconds": o.seconds, "shape_frequency": o.shapes,
                       "size_ratio_histogram": o.size_ratio, "size_ratio_bins": o.size_bins,
+                      "size_ratio_share_0.7_1.2": o.size_share,
                       "layout": _paths(o)[0], "picture": _paths(o)[1]} for o in s.outcomes],
         })
     return {"suite": suite.name, "title": suite.title, "source": suite.source, **meta, "runs": runs,

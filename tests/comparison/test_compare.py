@@ -131,4 +131,5 @@ runs = ["sphere"]
     job = json.loads((out / "results.json").read_text())["runs"][0]["jobs"][0]
     assert job["status"] == "ok" and sum(job["size_ratio_histogram"]) == job["tiles"] == 20
     assert len(job["size_ratio_bins"]) == len(job["size_ratio_histogram"]) + 1
+    assert 0 <= job["size_ratio_share_0.7_1.2"] <= 1
     assert [p.name.split("-")[0] for p in (out / "plots").glob("*.png")] == ["size"]
