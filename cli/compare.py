@@ -43,6 +43,12 @@ def _command(args) -> str:
     return " ".join(["mosaicist compare", args.suite] + ([f"--seeds {args.seeds}"] if args.seeds else []))
 
 
+def _size(job: Job) -> int:
+    """How big a job is, to start the big ones first: its tile count, else its picture's pixels."""
+    w, h = job.config["inputs"].get("size", (0, 0))
+    return job.config["n"] or w * h
+
+
 def run(args) -> int:
     if args.scheduler and args.jobs != 1:
         raise InputError("give --jobs or --scheduler, not both", "--jobs")
@@ -58,7 +64,7 @@ def run(args) -> int:
     jobs = {keys[run.id, seed]: Job(keys[run.id, seed], run.config(seed)) for run in suite.runs for seed in run.seeds}
     names = {key: f"{run_id} seed {seed}" for (run_id, seed), key in reversed(keys.items())}  # a shared job: first run
     todo = [job for key, job in jobs.items() if args.force or not store.finished(key)]
-    todo.sort(key=lambda job: -(job.config["n"] or 0))  # largest first, so no long job starts last
+    todo.sort(key=_size, reverse=True)  # largest first, so no long job starts last
     say(f"{suite.name}: {len(suite.runs)} runs, {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
         f"{len(todo)} to run")
     from tqdm import tqdm
