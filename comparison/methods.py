@@ -134,8 +134,8 @@ INPUTS: dict[str, Input] = {
     "image": Input({"image": str, "size": list}, _load_image, _check_image),
 }
 
-#: Method name -> how to run it. Register image mosaics with irregular tiles (issue 10) here as
-#: ``Method("mosaic2d.<module>:<function>", ("image", "tiles"), "<label>")``.
+#: Method name -> how to run it. Image mosaics with irregular tiles (issue 10) register here as
+#: ``"image": Method("mosaic2d.image_mosaic:image_mosaic", ("image", "tiles"), "Hu et al. 2016 on a picture")``.
 METHODS: dict[str, Method] = {
     "hu2016": Method("mosaic2d.engine:pack", ("domain", "tiles"), "Hu et al. 2016 (this engine)"),
     "hu2016-surface": Method("mosaic2d.engine:pack", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
