@@ -88,7 +88,7 @@ def outcome(run: Run, seed: int, key: str, store: Store) -> Outcome:
     shapes = dict(sorted(Counter(t["shape"] for t in doc["tiles"]).items()))
     ratio = bins = share = None
     if doc["domain"]["kind"] == "surface":
-        from cli.surface import surface_stats
+        from cli.surface import surface_stats  # the Fig. 5c-d statistics mosaicist surface reports
 
         layout = layout_from_dict(doc, str(path))
         stats = surface_stats(layout.domain, layout)["size_ratio"]
