@@ -1,4 +1,4 @@
-"""``mosaicist compare SUITE``: a suite's runs, cached, then the report (:mod:`comparison`).
+"""``mosaicist compare SUITE``: a suite's runs, cached, then the report (:mod:`cli.comparison`).
 
 Every (run, seed) job not already finished in ``OUT/runs`` runs here, in
 ``--jobs`` local processes or on the Dask cluster at ``--scheduler``; then
@@ -14,12 +14,12 @@ import sys
 import time
 from pathlib import Path
 
-from comparison.execute import Job, run_jobs
-from comparison.figures import Summary, outcome
-from comparison.plots import draw
-from comparison.report import ours, status, write_report
-from comparison.store import Store, job_key, package_version
-from comparison.suite import check_inputs, load_suite, shipped_suites
+from cli.comparison.execute import Job, run_jobs
+from cli.comparison.figures import Summary, outcome
+from cli.comparison.plots import draw
+from cli.comparison.report import ours, status, write_report
+from cli.comparison.store import Store, job_key, package_version
+from cli.comparison.suite import check_inputs, load_suite, shipped_suites
 from mosaic2d.errors import InputError
 from mosaic2d.fileio import check_writable
 

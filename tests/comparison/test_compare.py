@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from comparison.store import Store
+from cli.comparison.store import Store
 from mosaic2d.layout_check import check_file
 
 from .conftest import compare, results
@@ -111,7 +111,7 @@ def test_a_layout_failing_its_check_is_reported_failed(tiny_copy):
 def test_a_surface_run_reports_its_size_ratios(tmp_path, monkeypatch):
     import trimesh
 
-    monkeypatch.setattr("comparison.methods.PICTURE_SIZE", 192)  # the mesh renderer is slow at full size
+    monkeypatch.setattr("cli.comparison.methods.PICTURE_SIZE", 192)  # the mesh renderer is slow at full size
     trimesh.creation.icosphere(subdivisions=2).export(tmp_path / "sphere.obj")
     suite = tmp_path / "surface.toml"
     suite.write_text(f"""

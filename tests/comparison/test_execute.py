@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from comparison.execute import Job, execute
-from comparison.store import Store, job_key
-from comparison.suite import load_suite
+from cli.comparison.execute import Job, execute
+from cli.comparison.store import Store, job_key
+from cli.comparison.suite import load_suite
 
 from .conftest import compare, results
 
@@ -61,7 +61,7 @@ def _tiles(path: Path) -> list:
 
 def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
     pytest.importorskip("dask.distributed")
-    monkeypatch.setattr("comparison.execute.DASK_TIMEOUT", 1.0)
+    monkeypatch.setattr("cli.comparison.execute.DASK_TIMEOUT", 1.0)
     suite = tmp_path / "small.toml"
     suite.write_text(SMALL)
     assert compare(suite, tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9") == 2

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from cli.main import main
-from comparison.methods import INPUTS, METHODS
-from comparison.plots import PLOTS
-from comparison.suite import PLOT_KINDS, load_suite, shipped_suites
+from cli.comparison.methods import INPUTS, METHODS
+from cli.comparison.plots import PLOTS
+from cli.comparison.suite import PLOT_KINDS, load_suite, shipped_suites
 
 from .conftest import TINY
 

@@ -1,4 +1,4 @@
-"""The report's plots (matplotlib, no display needed), one function per kind of :data:`comparison.suite.PLOT_KINDS`.
+"""The report's plots (matplotlib, no display needed), one function per kind of :data:`cli.comparison.suite.PLOT_KINDS`.
 
 - ``coverage-vs-tiles``: coverage against tile count, one line per method,
   the paper's figures as crosses (Hu et al. 2016 Fig. 11);
@@ -9,7 +9,7 @@
 - ``size-ratio``: histogram of tile size over desired size (DTS) on
   surfaces, [0.7, 1.2] shaded (Fig. 5c-d).
 
-Every value is an :class:`~comparison.figures.Outcome`'s, so recomputed
+Every value is an :class:`~cli.comparison.figures.Outcome`'s, so recomputed
 from the layouts; failed jobs are left out of a plot and shown as failed in
 the tables.
 """

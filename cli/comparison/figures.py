@@ -56,7 +56,7 @@ class Outcome:
         return self.status == "ok"
 
     def metric(self, name: str) -> float | None:
-        """The value of a paper metric (:data:`comparison.suite.PAPER_METRICS`) for this job."""
+        """The value of a paper metric (:data:`cli.comparison.suite.PAPER_METRICS`) for this job."""
         if not self.ok:
             return None
         return self.coverage if name == "coverage" else self.seconds / 60.0

@@ -52,7 +52,7 @@ class Store:
         return bool(record and record["status"] == "ok" and (self.folder(key) / record["layout"]).is_file())
 
     def save(self, result: dict) -> dict:
-        """Write a job's result (see :func:`comparison.execute.execute`) and return its record.
+        """Write a job's result (see :func:`cli.comparison.execute.execute`) and return its record.
 
         The layout and picture are written before the record, each
         atomically, so an interruption never leaves a record without them.

@@ -3,7 +3,7 @@
 A job is one run with one seed. :func:`execute` runs it wherever it is
 sent and returns everything as data (the layout JSON text, the picture's
 PNG bytes, the seconds, the error if any), so that workers need no access
-to the report folder: the caller writes the results (:class:`comparison.store.Store`).
+to the report folder: the caller writes the results (:class:`cli.comparison.store.Store`).
 A job is a pure function of its configuration, so the three ways of
 running give the same layouts.
 """
@@ -25,7 +25,7 @@ DASK_TIMEOUT = 20.0
 
 @dataclass(frozen=True)
 class Job:
-    """One run with one seed: its cache key and configuration (:meth:`comparison.suite.Run.config`)."""
+    """One run with one seed: its cache key and configuration (:meth:`cli.comparison.suite.Run.config`)."""
 
     key: str
     config: dict

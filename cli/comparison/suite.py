@@ -23,8 +23,8 @@ A suite file::
     kind = "coverage-vs-tiles"         # see comparison.plots.PLOTS
     figure = "Fig. 11"                 # or runs = ["id", ...]
 
-A run reads the fields of its method's inputs (:data:`comparison.methods.INPUTS`);
-any other field is an error. Shipped suites live in ``comparison/suites/``;
+A run reads the fields of its method's inputs (:data:`cli.comparison.methods.INPUTS`);
+any other field is an error. Shipped suites live in ``cli/comparison/suites/``;
 ``SUITE`` is such a name or the path of a ``.toml`` file.
 """
 
@@ -50,7 +50,7 @@ else:  # pragma: no cover
 SHIPPED = Path(__file__).resolve().parent / "suites"
 #: What a published figure can measure -> how the report names it.
 PAPER_METRICS = {"coverage": "coverage %", "minutes": "minutes"}
-#: Plot kinds (drawn by :mod:`comparison.plots`).
+#: Plot kinds (drawn by :mod:`cli.comparison.plots`).
 PLOT_KINDS = ("coverage-vs-tiles", "method-bars", "tile-frequency", "size-ratio")
 DEFAULT_DATA = "../shared/data"
 

@@ -9,8 +9,8 @@ tiles, ``params`` are the run's ``[params]`` table as keyword arguments.
 
     METHODS["name"] = Method("package.module:function", ("image", "tiles"), "Author et al. YEAR")
 
-registers a method taking an image and a tile set (the slot for the image
-mosaics with irregular tiles of issue 10).
+registers a method taking an image and a tile set (as ``image``, the
+irregular-tile mosaics of ``mosaicist image``, is).
 """
 
 from __future__ import annotations
@@ -134,9 +134,9 @@ INPUTS: dict[str, Input] = {
     "image": Input({"image": str, "size": list}, _load_image, _check_image),
 }
 
-#: Method name -> how to run it. Image mosaics with irregular tiles (issue 10) register here as
-#: ``"image": Method("mosaic2d.image_mosaic:image_mosaic", ("image", "tiles"), "Hu et al. 2016 on a picture")``.
+#: Method name -> how to run it.
 METHODS: dict[str, Method] = {
+    "image": Method("mosaic2d.image_mosaic:image_mosaic", ("image", "tiles"), "Hu et al. 2016 on a picture"),
     "hu2016": Method("mosaic2d.engine:pack", ("domain", "tiles"), "Hu et al. 2016 (this engine)"),
     "hu2016-surface": Method("mosaic2d.engine:pack", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
     "animosaics": Method("baselines.cvt:animosaics", ("domain", "tiles"), "Animosaics (Smith et al. 2005)"),

@@ -1,6 +1,6 @@
 """Open a report in headless Chromium with the network cut off: every picture must still load.
 
-``python -m comparison.browser OUT/report.html shot.png`` writes a
+``python -m cli.comparison.browser OUT/report.html shot.png`` writes a
 screenshot (the README's) and prints how many of the page's pictures
 loaded. Chromium is sent through a proxy that does not exist, so anything
 the page fetched from the network would fail; the page is opened from a
