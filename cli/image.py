@@ -30,7 +30,7 @@ def add_args(p):
     size.add_argument("--tile-size", type=positive_float,
                       help="tile size in pixels: square root of the area per tile (default: from --n)")
     size.add_argument("--n", type=positive_int, help="number of tiles (default 1000)")
-    p.add_argument("--features", type=unit_float, default=0.5,
+    p.add_argument("--features", type=unit_float, default=0.25,
                    help="feature-barrier strength 0..1: strong boundaries of the picture that tiles do not cross "
                         "(0 off; default %(default)s)")
     p.add_argument("--adaptive", type=unit_float, default=0.0,

@@ -216,7 +216,7 @@ class ImageDomain(PlaneDomain):
         return map_coordinates(self.size_grid, [centers[:, 1], centers[:, 0]], order=1, mode="nearest")
 
 
-def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None = None, features: float = 0.5,
+def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None = None, features: float = 0.25,
                  adaptive: float = 0.0, name: str = "image") -> ImageDomain:
     """The domain of an image mosaic.
 

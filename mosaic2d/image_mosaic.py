@@ -31,7 +31,7 @@ def tile_size_for(image: np.ndarray, n: int | None, tile_size: float | None, mas
 
 
 def image_mosaic(image: np.ndarray, tiles: TileSet, *, tile_size: float | None = None, n: int | None = None,
-                 mask: np.ndarray | None = None, features: float = 0.5, adaptive: float = 0.0,
+                 mask: np.ndarray | None = None, features: float = 0.25, adaptive: float = 0.0,
                  colour: str = "mean", seed: int = 0, progress=None, name: str = "image", **params):
     """A mosaic of ``image`` with copies of ``tiles``.
 
