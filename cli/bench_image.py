@@ -23,7 +23,8 @@ from mosaic2d.fileio import write_atomic
 from mosaic2d.image_domain import REFERENCE_FEATURES, segment_regions
 from mosaic2d.image_mosaic import image_mosaic
 from mosaic2d.image_quality import image_quality, picture_extent
-from mosaic2d.render import encode_png, layout_image
+from mosaic2d.layout_io import read_json, read_layout
+from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image
 from mosaic2d.tilesets import load_tileset
 
 from .bench import engine_columns, keep_layout, timed
@@ -54,6 +55,9 @@ def add_args(p):
     p.add_argument("--max-side", type=int, help="shrink pictures to at most this many pixels on the long side (quick runs)")
     p.add_argument("--stages", help="engine stages, a prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--rescore", action="store_true",
+                   help="run nothing: recompute every figure and picture from the layouts of OUT/report.json, "
+                        "keeping their measured seconds")
 
 
 def load_case(source: str, size, data: str, max_side: int | None = None) -> np.ndarray:
@@ -87,6 +91,9 @@ def rows(args):
     from baselines.graphcut import classic_mosaic
     from baselines.hausner import hausner_mosaic
 
+    if args.rescore:
+        yield from rescored(args)
+        return
     methods = _pick(args.methods, METHODS, "method")
     try:
         strengths = [float(f) for f in args.features.split(",")]
@@ -119,19 +126,44 @@ def rows(args):
             runs.append(("hausner", "square", lambda: hausner_mosaic(image, tile_size=side["hausner"], seed=args.seed)))
         for name, spec, fn in runs:
             layout, median, times = timed(fn, args.repeat)
-            quality = image_quality(layout, image, tile, regions=regions)
-            layout.stats["image_quality"] = quality
-            kept = keep_layout(layout, args.out, f"{case}-{name}")
-            picture = Path(args.out) / f"{case}-{name}.png"
-            write_atomic(picture, encode_png(layout_image(layout, pixel_scale=1.0, extent=picture_extent(image))))
-            row = {"case": case, "size": f"{cols_}x{rows_}", "method": name, "tiles": spec, "n": len(layout),
-                   "coverage_%": round(100 * quality["coverage"], 2),
-                   "straddling_%": round(100 * quality["straddling"], 2),
-                   "delta_e": round(quality["delta_e"], 3), "seconds": round(median, 1),
-                   "_times": times, "_layout": kept, "_picture": str(picture)}
+            row = {"case": case, "size": f"{cols_}x{rows_}", "method": name, "tiles": spec, "seconds": round(median, 1),
+                   "_times": times}
             if layout.method == "hu2016":
                 row.update({k: v for k, v in engine_columns(layout, median).items() if k in ("peak_mb",)})
                 row["domain_s"] = layout.stats["image"]["domain_seconds"]
             else:
                 row["side_px"] = side[name]
-            yield row
+            yield scored(row, layout, image, tile, regions, args.out)
+
+
+def scored(row: dict, layout, image: np.ndarray, tile: float, regions: np.ndarray, out) -> dict:
+    """``row`` with the layout's quality figures, its layout and its picture kept under ``out``."""
+    quality = image_quality(layout, image, tile, regions=regions)
+    layout.stats["image_quality"] = quality
+    name = f"{row['case']}-{row['method']}"
+    kept = keep_layout(layout, out, name)
+    picture = Path(out) / f"{name}.png"
+    write_atomic(picture, encode_png(layout_image(layout, pixel_scale=1.0, background=DEFAULT_GROUT,
+                                                  extent=picture_extent(image))))
+    figures = {"n": len(layout), "coverage_%": round(100 * quality["coverage"], 2),
+               "straddling_%": round(100 * quality["straddling"], 2), "delta_e": round(quality["delta_e"], 3),
+               "_layout": kept, "_picture": str(picture)}
+    return {**row, **figures}
+
+
+def rescored(args):
+    """The rows of ``OUT/report.json`` with every figure recomputed from their layouts (``--rescore``)."""
+    report = Path(args.out) / "report.json"
+    if not report.is_file():
+        raise InputError("no report to rescore", str(report))
+    previous = read_json(report).get("rows", [])
+    cases = {}
+    for row in previous:
+        case = row["case"]
+        if case not in cases:
+            source, size = CASES[case]
+            image = load_case(source, size, args.data, args.max_side)
+            tile = float(np.sqrt(image.shape[0] * image.shape[1] / args.n))
+            cases[case] = image, tile, segment_regions(image, tile, REFERENCE_FEATURES)
+        image, tile, regions = cases[case]
+        yield scored(row, read_layout(row["_layout"]), image, tile, regions, args.out)

@@ -20,7 +20,7 @@ from mosaic2d.fileio import check_writable, write_all
 from mosaic2d.image_quality import image_quality, picture_extent
 from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
-from mosaic2d.render import encode_png, layout_image, layout_svg
+from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg
 from mosaic2d.resources import check_memory
 from mosaic2d.texture import stone_textures
 from mosaic2d.tilesets import load_tileset
@@ -86,7 +86,7 @@ def run(args) -> int:
     picture.stats["image_quality"] = image_quality(picture, photo, picture.params["tile_size_px"])
     validate(picture)
     lines.append(summary(picture, seconds) + f" -> {out / 'demo-image.png'}")
-    textured = layout_image(picture, pixel_scale=2.0, extent=picture_extent(photo), bevel=0.5,
+    textured = layout_image(picture, pixel_scale=2.0, extent=picture_extent(photo), background=DEFAULT_GROUT, bevel=0.5,
                             texture=stone_textures())
     contents = (dumps_layout(layout), layout_svg(layout), encode_png(layout_image(layout)),
                 dumps_layout(classic), encode_png(layout_image(classic, pixel_scale=1.0)),

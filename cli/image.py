@@ -83,7 +83,8 @@ def run(args) -> int:
     progress.close()
     layout.stats["image_quality"] = image_quality(layout, image, layout.params["tile_size_px"], grout=args.grout,
                                                   mask=mask)
-    png = (layout_image(layout, pixel_scale=args.scale, grout=args.grout, grout_width=args.grout_width,
+    png = (layout_image(layout, pixel_scale=args.scale, grout=args.grout, background=args.grout,
+                        grout_width=args.grout_width,
                         bevel=args.bevel, extent=picture_extent(image), texture=texture) if targets["png"] else None)
     write_outputs(layout, args, targets, png_image=png)
     say(summary(layout, seconds))

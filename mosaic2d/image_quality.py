@@ -78,7 +78,8 @@ def image_quality(layout, image: np.ndarray, tile_size: float, *, rendering: np.
         Tile size in pixels: the scale of the blur and of the reference segmentation.
     rendering : (rows, cols, 3) uint8 RGB, optional
         The mosaic as compared with the picture; default the layout rendered
-        at one pixel per picture pixel with ``grout`` between the tiles.
+        at one pixel per picture pixel with ``grout`` between the tiles (and
+        where the domain leaves out part of the picture).
     regions : (rows, cols) int, optional
         Reference segmentation; default the picture's segmentation at
         :data:`~mosaic2d.image_domain.REFERENCE_FEATURES` (pass it to compare
@@ -87,7 +88,7 @@ def image_quality(layout, image: np.ndarray, tile_size: float, *, rendering: np.
         The pixels the mosaic fills (default all); coverage and the colour figure are over them.
     """
     if rendering is None:
-        rendering = layout_image(layout, pixel_scale=1.0, grout=grout, extent=picture_extent(image))
+        rendering = layout_image(layout, pixel_scale=1.0, grout=grout, background=grout, extent=picture_extent(image))
     rendering = rendering[:image.shape[0], :image.shape[1]]
     if regions is None:
         regions = segment_regions(image, tile_size, REFERENCE_FEATURES)

@@ -110,10 +110,8 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
     def pix(ring):
         return np.round((np.asarray(ring) - lo) * k * (1 << shift)).astype(np.int32)
 
-    for p in parts:
-        cv2.fillPoly(img, [pix(p["exterior"])], parse_color(grout), cv2.LINE_AA, shift)
-        for hole in p["holes"]:
-            cv2.fillPoly(img, [pix(hole)], parse_color(background), cv2.LINE_AA, shift)
+    for p in parts:  # exterior and holes in one call (even-odd), so a part inside another part's hole stays filled
+        cv2.fillPoly(img, [pix(p["exterior"]), *map(pix, p["holes"])], parse_color(grout), cv2.LINE_AA, shift)
     rings = [pix(t.polygon) for t in layout.tiles]
     for ring, c in zip(rings, _tile_colors(layout)):
         cv2.fillPoly(img, [ring], tuple(int(v) for v in c), cv2.LINE_AA, shift)

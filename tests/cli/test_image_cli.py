@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -72,3 +73,9 @@ def test_bench_image_scores_every_method_on_one_picture(tmp_path, capsys):
         assert main(["check", r["_layout"]]) == 0
         assert cv2.imread(r["_picture"]).shape[:2] == (100, 150)
     assert rows[0]["straddling_%"] <= rows[1]["straddling_%"]
+    before = {r["method"]: (r["coverage_%"], r["straddling_%"], r["delta_e"]) for r in rows}
+    (out / rows[0]["_picture"].split("/")[-1]).unlink()
+    assert main(["bench", "image", "--rescore", "--max-side", "150", "--n", "40", "--out", str(out)]) == 0
+    again = json.loads((out / "report.json").read_text())["rows"]
+    assert {r["method"]: (r["coverage_%"], r["straddling_%"], r["delta_e"]) for r in again} == before
+    assert Path(rows[0]["_picture"]).is_file()  # pictures are drawn again from the layouts
