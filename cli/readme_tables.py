@@ -276,7 +276,7 @@ IMAGE_METHODS = {"graphcut": "graph cuts (Liu et al. 2010)", "hausner": "Hausner
 
 
 def image_table(reports: Reports) -> str:
-    rows = reports.rows("image")
+    rows = reports.rows("image", "image-convex")
     if not rows:
         return _missing("image")
 
@@ -298,11 +298,23 @@ def image_table(reports: Reports) -> str:
     return "\n".join(lines) + "\n"
 
 
+def image_timing_sentence(reports: Reports) -> str:
+    rows = reports.rows("image-timing")
+    if not rows:
+        return _missing("image-timing")
+    r = rows[0]
+    times = ", ".join(f"{t:.1f}" for t in r.get("_times", []))
+    return (f"An {r.get('size')} picture with {r.get('n')} {r.get('tiles')} tiles (`mosaicist bench image --cases "
+            f"{r.get('case')} --methods barriers --features {str(r.get('method')).split('-')[1]} --repeat "
+            f"{len(r.get('_times', []))}`) takes a median of {_fmt(r.get('seconds'), 1)} s ({times} s), feature "
+            f"barriers and all.\n")
+
+
 #: Generated README part -> renderer of the reports.
 RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
     "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
-    "diversity": diversity_table, "image": image_table,
+    "diversity": diversity_table, "image": image_table, "image-timing": image_timing_sentence,
 }
 
 
