@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from mosaic2d.engine import pack
@@ -13,18 +15,30 @@ from mosaic2d.fileio import check_writable, write_all
 from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
 from mosaic2d.placement import tile_count
-from mosaic2d.render import encode_png
+from mosaic2d.raster import read_image
+from mosaic2d.render import encode_png, parse_color
 from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
+from surface.atlas import GROUT, bake, uv_atlas
+from surface.colour import (load_colour_mesh, mesh_colours, palette_colours, parse_palette, parse_view,
+                            projected_colours)
 from surface.domain import load_surface
-from surface.export import mosaic_scene, tile_colours
-from surface.render import render
+from surface.export import mosaic_scene, textured_glb, textured_obj, tile_colours
+from surface.render import DEFAULT_VIEW, render_textured
 
 from .common import (add_diversity_args, add_run_args, diversity_options, naming, positive_float, positive_int,
-                     progress_for, say, summary)
+                     progress_for, say, summary, unit_float)
 
 #: Tiles on a mesh when neither --n nor --tile-size is given.
 DEFAULT_TILES = 1000
+
+
+def colour_arg(text: str) -> tuple[int, int, int]:
+    """``#rrggbb`` for argparse."""
+    try:
+        return parse_color(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_args(p):
@@ -48,18 +62,44 @@ def add_args(p):
     p.add_argument("--iterations", type=positive_int, help="iterations per barrier phase")
     add_diversity_args(p)
     add_run_args(p)
-    p.add_argument("-o", "--output", help="GLB of the base mesh and the tiles as slabs (.glb)")
-    p.add_argument("--json", help="layout JSON")
-    p.add_argument("--png", help="rendered picture (.png)")
-    p.add_argument("--size", type=positive_int, default=1024, help="PNG width and height in pixels (default %(default)s)")
+    colour = p.add_argument_group("tile colours (default: the mesh's own texture or vertex colours where it has them, "
+                                  "else a stone palette by shape)")
+    source = colour.add_mutually_exclusive_group()
+    source.add_argument("--colour-image", metavar="IMG",
+                        help="colour every tile from this image, projected orthographically along --view through "
+                             "the mesh (the image covers the mesh's silhouette box)")
+    source.add_argument("--palette", help="colour every tile from a palette at random: 'stone' or #rrggbb,#rrggbb,...")
+    colour.add_argument("--colour-variation", type=unit_float, default=0.08,
+                        help="per-tile brightness variation of --palette colours, a fraction (default %(default)s)")
+    colour.add_argument("--view", default=",".join(f"{a:g}" for a in DEFAULT_VIEW),
+                        help="AZIMUTH,ELEVATION in degrees (y up): the camera of --png and the direction "
+                             "--colour-image is projected along (default %(default)s)")
+    out = p.add_argument_group("outputs")
+    out.add_argument("-o", "--output", help="GLB of the base mesh and the tiles as slabs (.glb)")
+    out.add_argument("--textured", metavar="GLB",
+                     help="GLB of the base mesh with the mosaic baked into a texture (xatlas UV atlas)")
+    out.add_argument("--obj", help="the textured mesh as OBJ, with FILE.mtl and FILE.png beside it (.obj)")
+    out.add_argument("--texture-size", type=positive_int, default=2048,
+                     help="baked texture width and height in texels (default %(default)s)")
+    out.add_argument("--grout", type=colour_arg, default=GROUT,
+                     help="grout colour in the baked texture, #rrggbb (default light cement grey)")
+    out.add_argument("--json", help="layout JSON (every tile with its colour)")
+    out.add_argument("--png", help="picture of the baked texture on the mesh (.png)")
+    out.add_argument("--size", type=positive_int, default=1024,
+                     help="PNG width and height in pixels (default %(default)s)")
 
 
 def _targets(args) -> dict[str, Path]:
-    """Output kind -> path, each checked writable (and distinct) before any work."""
+    """Output kind -> path, each checked writable (and distinct) before any work (the OBJ's MTL and PNG too)."""
     targets = {}
-    for kind, text, suffix in (("glb", args.output, ".glb"), ("json", args.json, ".json"), ("png", args.png, ".png")):
+    obj = Path(args.obj) if args.obj else None
+    for kind, text, suffix in (("glb", args.output, ".glb"), ("textured", args.textured, ".glb"),
+                               ("obj", args.obj, ".obj"), ("mtl", obj and obj.with_suffix(".mtl"), ".mtl"),
+                               ("obj_png", obj and obj.with_suffix(".png"), ".png"),
+                               ("json", args.json, ".json"), ("png", args.png, ".png")):
         if text is None:
             continue
+        text = str(text)
         if Path(text).suffix.lower() != suffix:
             raise InputError(f"must end in {suffix}", text)
         if any(Path(text).resolve() == p.resolve() for p in targets.values()):
@@ -72,6 +112,9 @@ def run(args) -> int:
     targets = _targets(args)
     if args.feature_angle >= 180:
         raise InputError(f"must be below 180 degrees, got {args.feature_angle:g}", "--feature-angle")
+    view = parse_view(args.view)
+    palette = parse_palette(args.palette) if args.palette else None
+    image = read_image(args.colour_image, cv2.IMREAD_COLOR)[:, :, ::-1] if args.colour_image else None
     with naming(args.mesh):
         domain = load_surface(args.mesh, feature_angle=args.feature_angle, adaptive=not args.uniform,
                               orient=args.orient, symmetry=args.symmetry)
@@ -90,24 +133,45 @@ def run(args) -> int:
     progress.close()
     layout.stats.update(surface_stats(domain, layout))
     validate(layout)
-    names = {t.name: k for k, t in enumerate(tiles)}
-    colours = tile_colours(np.array([names[t.shape] for t in layout.tiles]), rng=args.seed)
-    layout.tiles[:] = [t.__class__(**{**t.__dict__, "color": tuple(int(c) for c in rgb)})
-                       for t, rgb in zip(layout.tiles, colours)]
     rings = [t.polygon for t in layout.tiles]
     normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)
+    colours = _colours(args, tiles, layout, domain, image, palette, view)
+    layout.tiles[:] = [t.__class__(**{**t.__dict__, "color": tuple(int(c) for c in rgb)})
+                       for t, rgb in zip(layout.tiles, colours)]
     files = []
     if "json" in targets:
         files.append((targets["json"], dumps_layout(layout)))
     if "glb" in targets:
         files.append((targets["glb"], mosaic_scene(domain.mesh, rings, normals, colours).export(file_type="glb")))
-    if "png" in targets:
-        picture = render(domain.mesh, rings, colours, normals=normals, size=(args.size, args.size))
-        files.append((targets["png"], encode_png(picture)))
+    if {"textured", "obj", "png"} & targets.keys():
+        atlas = uv_atlas(domain.mesh, resolution=args.texture_size)
+        texture = bake(atlas, rings, normals, colours, size=args.texture_size, grout=args.grout)
+        if "textured" in targets:
+            files.append((targets["textured"], textured_glb(atlas, texture)))
+        if "obj" in targets:
+            obj = textured_obj(atlas, texture, targets["obj"].stem)
+            files += [(targets[kind], obj[targets[kind].name]) for kind in ("obj", "mtl", "obj_png")]
+        if "png" in targets:
+            picture = render_textured(domain.mesh, atlas.corner_uv, texture, size=(args.size, args.size), view=view)
+            files.append((targets["png"], encode_png(picture)))
     write_all(files)
     ratio = layout.stats["size_ratio"]
     say(summary(layout, seconds) + f", size/DTS in [0.7, 1.2]: {100 * ratio['share_0.7_1.2']:.1f}%")
     return 0
+
+
+def _colours(args, tiles, layout, domain, image, palette, view) -> np.ndarray:
+    """Every tile's colour, ``(t, 3) uint8``, from the first source given (see the option group)."""
+    rings = [t.polygon for t in layout.tiles]
+    if image is not None:
+        return projected_colours(image, rings, domain.mesh.vertices, view)
+    if palette is not None:
+        return palette_colours(len(rings), palette, args.seed, variation=args.colour_variation)
+    own = load_colour_mesh(args.mesh)
+    if own is not None:
+        return mesh_colours(own, rings)
+    names = {t.name: k for k, t in enumerate(tiles)}
+    return tile_colours(np.array([names[t.shape] for t in layout.tiles], dtype=np.int64), rng=args.seed)
 
 
 def surface_stats(domain, layout) -> dict:

@@ -7,9 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from PIL import Image
 
 from mosaic2d.fileio import write_atomic
 
+from .atlas import Atlas
 from .tilemesh import tile_slabs
 
 BASE_GREY = (160, 160, 160)
@@ -85,3 +87,49 @@ def write_glb(path: str | os.PathLike, mesh: trimesh.Trimesh, tiles, normals, co
     """
     scene = mosaic_scene(mesh, tiles, normals, colours, thickness=thickness, lift=lift)
     return write_atomic(path, scene.export(file_type="glb"))
+
+
+def textured_glb(atlas: Atlas, texture) -> bytes:
+    """The base mesh with the baked mosaic as its base-colour texture, as a binary glTF (GLB).
+
+    Parameters
+    ----------
+    atlas : Atlas
+        The mesh cut along its UV seams, with its texture coordinates.
+    texture : (H, W, 3) uint8
+        The baked mosaic (`surface.atlas.bake`).
+    """
+    material = trimesh.visual.material.PBRMaterial(name="mosaic", baseColorTexture=Image.fromarray(texture),
+                                                   metallicFactor=0.0, roughnessFactor=0.8)
+    return _textured(atlas, material).export(file_type="glb")
+
+
+def textured_obj(atlas: Atlas, texture, name: str) -> dict[str, bytes]:
+    """The base mesh with the baked mosaic as Wavefront OBJ + MTL + PNG.
+
+    Parameters
+    ----------
+    atlas : Atlas
+    texture : (H, W, 3) uint8
+    name : str
+        File stem: the files are ``name.obj``, ``name.mtl`` (``mtllib`` in
+        the OBJ) and ``name.png`` (``map_Kd`` in the MTL), side by side.
+
+    Returns
+    -------
+    dict of str to bytes
+        File name -> content.
+    """
+    # white diffuse: viewers multiply the texture by Kd
+    material = trimesh.visual.material.SimpleMaterial(name=name, image=Image.fromarray(texture),
+                                                      diffuse=(255, 255, 255, 255), ambient=(255, 255, 255, 255),
+                                                      specular=(20, 20, 20, 255), glossiness=10.0)
+    text, files = trimesh.exchange.obj.export_obj(_textured(atlas, material), include_normals=False,
+                                                  include_texture=True, return_texture=True, mtl_name=f"{name}.mtl")
+    return {f"{name}.obj": text.encode("utf-8"), **files}
+
+
+def _textured(atlas: Atlas, material) -> trimesh.Trimesh:
+    mesh = atlas.mesh()
+    mesh.visual = trimesh.visual.TextureVisuals(uv=atlas.uv, material=material)
+    return mesh
