@@ -168,13 +168,14 @@ def check_output_file(text: str, suffixes: tuple[str, ...]) -> Path:
     return check_writable(text)
 
 
-def write_outputs(layout, args, targets, png_image=None) -> None:
+def write_outputs(layout, args, targets, png_image=None, extra=()) -> None:
     """Validate the layout, then write every requested output, all or nothing.
 
     Validation comes first so that an invalid layout leaves no output file;
     every file is rendered before the first is written, and
     :func:`~mosaic2d.fileio.write_all` leaves none of them if writing one fails.
-    ``png_image`` overrides the default PNG rendering (image mosaics).
+    ``png_image`` overrides the default PNG rendering (image mosaics);
+    ``extra`` are more ``(path, content)`` pairs written with them.
     """
     validate(layout)
     files = [(p, dumps_layout(layout)) for p in targets["json"]]
@@ -183,7 +184,7 @@ def write_outputs(layout, args, targets, png_image=None) -> None:
         img = png_image if png_image is not None else layout_image(layout, size=args.size, grout=args.grout)
         png = encode_png(img)
         files += [(p, png) for p in targets["png"]]
-    write_all(files)
+    write_all([*files, *extra])
 
 
 @contextlib.contextmanager

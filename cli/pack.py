@@ -8,10 +8,12 @@ from pathlib import Path
 from mosaic2d.domain import load_domain
 from mosaic2d.errors import InputError
 from mosaic2d.placement import tile_count
+from mosaic2d.placement_sheet import plane_panel, sheet_svg
 from mosaic2d.raster import IMAGE_SUFFIXES
 from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
 
+from . import real_tiles
 from .common import (add_diversity_args, add_output_args, add_run_args, diversity_options, naming, output_targets,
                      positive_float, positive_int, progress_for, resolve, say, summary, write_outputs)
 
@@ -41,6 +43,7 @@ def add_args(p):
                                     "relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per phase (method-specific default)")
     add_diversity_args(p)
+    real_tiles.add_args(p, "domain units")
     add_run_args(p)
     add_output_args(p)
 
@@ -54,6 +57,9 @@ def default_count(args, domain) -> int:
 
 def run(args) -> int:
     targets = output_targets(args)
+    extra_targets = real_tiles.targets(args, [p for paths in targets.values() for p in paths])
+    if args.fixed_size and args.method != "hu2016":
+        raise InputError("applies to --method hu2016 only", "--fixed-size")
     if args.n is not None:
         check_memory(args.n)
     with naming(args.domain):
@@ -72,13 +78,21 @@ def run(args) -> int:
         raise InputError("--diversity, --weights and --max-share apply to --method hu2016 only", "--diversity")
     options.update(engine_options)
     method = resolve(METHODS[args.method])
+    real = real_tiles.real(args, tiles)
+    if real is not None:
+        options["real"] = real
     progress = progress_for(args)
     t0 = time.perf_counter()
-    n = default_count(args, domain)
+    n = default_count(args, domain) if real is None else real.count(domain.area, args.n)
     check_memory(n)
     layout = method(domain, tiles, n=n, seed=args.seed, progress=progress, **options)
     seconds = time.perf_counter() - t0
     progress.close()
-    write_outputs(layout, args, targets)
-    say(summary(layout, seconds))
+    extra = []
+    if real is not None:  # tiles listed in sheet order, so a tile's number is its place in the layout
+        order, panel = plane_panel(layout)
+        layout.tiles[:] = [layout.tiles[k] for k in order]
+        extra = real_tiles.files(layout, extra_targets, lambda _: sheet_svg([panel]))
+    write_outputs(layout, args, targets, extra=extra)
+    say(summary(layout, seconds) + (real_tiles.summary(layout) if real is not None else ""))
     return 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -15,6 +16,7 @@ from mosaic2d.fileio import check_writable, write_all
 from mosaic2d.layout_io import dumps_layout
 from mosaic2d.metrics import validate
 from mosaic2d.placement import tile_count
+from mosaic2d.placement_sheet import sheet_svg
 from mosaic2d.raster import read_image
 from mosaic2d.render import encode_png, parse_color
 from mosaic2d.resources import check_memory
@@ -25,7 +27,9 @@ from surface.colour import (load_colour_mesh, mesh_colours, palette_colours, par
 from surface.domain import load_surface
 from surface.export import mosaic_scene, textured_glb, textured_obj, tile_colours
 from surface.render import DEFAULT_VIEW, render_textured
+from surface.sheet import chart_panels
 
+from . import real_tiles
 from .common import (add_diversity_args, add_run_args, diversity_options, naming, positive_float, positive_int,
                      progress_for, say, summary, unit_float)
 
@@ -61,6 +65,7 @@ def add_args(p):
     p.add_argument("--stages", help="comma-separated prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per barrier phase")
     add_diversity_args(p)
+    real_tiles.add_args(p, "mesh units (required)")
     add_run_args(p)
     colour = p.add_argument_group("tile colours (default: the mesh's own texture or vertex colours where it has them, "
                                   "else a stone palette by shape)")
@@ -110,19 +115,31 @@ def _targets(args) -> dict[str, Path]:
 
 def run(args) -> int:
     targets = _targets(args)
+    extra_targets = real_tiles.targets(args, targets.values())
+    if args.fixed_size and args.tile_size is None:
+        raise InputError("needs --tile-size, the real tile size in mesh units", "--fixed-size")
     if args.feature_angle >= 180:
         raise InputError(f"must be below 180 degrees, got {args.feature_angle:g}", "--feature-angle")
     view = parse_view(args.view)
     palette = parse_palette(args.palette) if args.palette else None
     image = read_image(args.colour_image, cv2.IMREAD_COLOR)[:, :, ::-1] if args.colour_image else None
     with naming(args.mesh):
-        domain = load_surface(args.mesh, feature_angle=args.feature_angle, adaptive=not args.uniform,
+        domain = load_surface(args.mesh, feature_angle=args.feature_angle,
+                              adaptive=not (args.uniform or args.fixed_size),
                               orient=args.orient, symmetry=args.symmetry)
     with naming(args.tiles):
         tiles = load_tileset(args.tiles)
-    n = DEFAULT_TILES if args.n is None and args.tile_size is None else tile_count(domain, args.n, args.tile_size or 1.0)
+    real = real_tiles.real(args, tiles)
+    if real is not None:
+        n = real.count(domain.area)
+    elif args.n is None and args.tile_size is None:
+        n = DEFAULT_TILES
+    else:
+        n = tile_count(domain, args.n, args.tile_size or 1.0)
     check_memory(n)
     options = {"stages": args.stages} if args.stages else {}
+    if real is not None:
+        options["real"] = real
     options.update(diversity_options(args, tiles))
     if args.iterations:
         options["iterations"] = args.iterations
@@ -133,12 +150,19 @@ def run(args) -> int:
     progress.close()
     layout.stats.update(surface_stats(domain, layout))
     validate(layout)
+    panels = []
+    if real is not None:  # tiles listed in sheet order, so a tile's number is its place in the layout
+        order, panels = chart_panels(domain, layout, tiles)
+        layout.tiles[:] = [layout.tiles[k] for k in order]
     rings = [t.polygon for t in layout.tiles]
     normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)
     colours = _colours(args, tiles, layout, domain, image, palette, view)
     layout.tiles[:] = [t.__class__(**{**t.__dict__, "color": tuple(int(c) for c in rgb)})
                        for t, rgb in zip(layout.tiles, colours)]
     files = []
+    if real is not None:
+        panels = [replace(p, colours=colours[p.numbers - 1]) for p in panels]  # the colours chosen since
+        files += real_tiles.files(layout, extra_targets, lambda _: sheet_svg(panels))
     if "json" in targets:
         files.append((targets["json"], dumps_layout(layout)))
     if "glb" in targets:
@@ -156,7 +180,8 @@ def run(args) -> int:
             files.append((targets["png"], encode_png(picture)))
     write_all(files)
     ratio = layout.stats["size_ratio"]
-    say(summary(layout, seconds) + f", size/DTS in [0.7, 1.2]: {100 * ratio['share_0.7_1.2']:.1f}%")
+    say(summary(layout, seconds) + f", size/DTS in [0.7, 1.2]: {100 * ratio['share_0.7_1.2']:.1f}%"
+        + (real_tiles.summary(layout) if real is not None else ""))
     return 0
 
 

@@ -18,6 +18,7 @@ import shapely
 from . import combinatorics, containment
 from .diversity import ShapeBudget, frequency_stats
 from .errors import InputError
+from .fixed_size import RealTiles, finish
 from .geometry import resample_ring, ring_spacing, transform_rings
 from .matching import ShapeMatcher
 from .partition import BARRIER, chordal_axis
@@ -163,6 +164,7 @@ class Engine:
     n: int
     params: EngineParams
     progress: Progress = field(default=None)
+    real: RealTiles | None = None
 
     def __post_init__(self):
         self.progress = ensure(self.progress)
@@ -175,7 +177,9 @@ class Engine:
         self.timer = StageTimer()
 
     def desired(self, state: TileState) -> np.ndarray:
-        """Desired linear scale of every tile at its position, ``(n,)``."""
+        """Desired linear scale of every tile at its position, ``(n,)``: its real size for real tiles."""
+        if self.real is not None:
+            return self.real.scales[state.shape]
         return self.base_size * self.domain.size_field(state.centers)
 
     def shape_budget(self, state: TileState) -> ShapeBudget:
@@ -467,7 +471,7 @@ def parse_stages(stages: str | tuple | list | None) -> tuple[str, ...]:
 
 def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.Generator | None = 0,
          tile_size: float = 1.0, stages: str | tuple | None = None, progress: Progress | None = None,
-         iterations: int | None = None, **params):
+         iterations: int | None = None, real: RealTiles | None = None, **params):
     """Pack copies of ``tiles`` into ``domain`` (Hu et al. 2016).
 
     Parameters
@@ -485,6 +489,10 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
         Prefix of ``relax,permute,replace,fill`` to run (default all of Algorithm 1).
     iterations : int, optional
         ``itn_max`` per barrier phase.
+    real : RealTiles, optional
+        Real tiles (:mod:`mosaic2d.fixed_size`): every tile ends at exactly
+        its shape's real size, within stock; ``n`` is the initial count
+        (default :meth:`RealTiles.count`) and the final one varies.
     **params
         Fields of :class:`EngineParams`.
 
@@ -496,14 +504,23 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
     """
     t0 = time.perf_counter()
     stages = parse_stages(stages)
+    if real is not None:  # only the shapes in stock take part
+        tiles = TileSet(tiles.name, tuple(t for t, s in zip(tiles, real.stock) if s != 0))
+        real = real.take(real.stock != 0)
+        n = real.count(domain.area, n)
     n = tile_count(domain, n, tile_size)
     if iterations is not None:
         params["iterations"] = int(iterations)
     p = EngineParams(**params)
     rng = np.random.default_rng(seed)
-    engine = Engine(domain, tiles, n, p, progress)
+    engine = Engine(domain, tiles, n, p, progress, real)
     state = initial_state(domain, tiles, n, rng, shrink=p.initial_size)
     state, coverage = engine.synthesize(state, stages)
+    extra_params, fixed = {}, None
+    if real is not None:
+        state, fixed = finish(engine, state, real, rng)
+        coverage["fixed"] = engine.coverage(state)
+        extra_params["fixed_size"] = real.to_json()
     engine.progress.close()
     relative = state.scales / engine.desired(state)
     counts = np.bincount(state.shape, minlength=len(tiles))
@@ -519,9 +536,11 @@ def pack(domain, tiles: TileSet, *, n: int | None = None, seed: int | np.random.
         "relative_scale_histogram": np.histogram(relative, bins=10, range=(0.0, 1.0))[0].tolist(),
         "shape_frequency": {tiles[k].name: int(c) for k, c in enumerate(counts) if c},
         "shape_diversity": frequency_stats(state.shape, len(tiles)),
+        **({"fixed_size": fixed} if fixed is not None else {}),
     }
     return state.to_layout(domain, tiles, method="hu2016", seed=seed if isinstance(seed, int) else None,
-                           params={"n": n, "tiles": tiles.name, "stages": list(stages), **asdict(p)}, stats=stats)
+                           params={"n": n, "tiles": tiles.name, "stages": list(stages), **asdict(p), **extra_params},
+                           stats=stats)
 
 
 def _side_by_side(points: list[np.ndarray]) -> list[np.ndarray]:

@@ -5,6 +5,8 @@ Nothing the file claims is trusted. The geometry is re-read and checked
 shape, scale, angle and centre), coverage is recomputed from the polygons
 and compared with the file's ``coverage`` and with the last stage of its
 ``stats["coverage"]``, and ``n_tiles`` is compared with the tiles present.
+A layout of real tiles (``params["fixed_size"]``) must have every tile at
+its real area and stay within its inventory (:func:`mosaic2d.fixed_size.size_problems`).
 
 The geometric part depends on the domain: :data:`KIND_CHECKS` maps the
 domain ``kind`` to a function, so another kind of domain (a mesh surface)
@@ -20,6 +22,7 @@ import numpy as np
 import shapely
 
 from .errors import InputError
+from .fixed_size import size_problems
 from .layout_io import FORMAT, layout_from_dict, read_json
 from .metrics import check_layout
 
@@ -126,6 +129,7 @@ def check_document(doc, source: str = "layout", *, tolerance: float = 1e-9,
     elif not _close(claimed, coverage, tolerance):
         problems.append(f"claimed coverage {100 * claimed:.4f}% differs from the recomputed {100 * coverage:.4f}%")
     problems += _count_problems(doc, n, source) + _stats_problems(doc.get("stats", {}), coverage, n, tolerance, source)
+    problems += size_problems(doc)
     return DocumentCheck(n, coverage, float(claimed) if _is_number(claimed) else None, tuple(problems))
 
 
