@@ -31,6 +31,7 @@ SUITES = {
     "cvt": "engine vs Animosaics vs Fritzsche (Hu et al. Fig. 13), and Hausner on Starry Night",
     "diversity": "shape variety against coverage for values of --diversity (tile frequency as a second objective)",
     "surface": "Hu et al. 2016 Fig. 8 on meshes: coverage, size/DTS ratios and seconds beside the paper's",
+    "fixed": "real fixed-size tiles (--fixed-size) beside the scaled tiles: coverage, exact areas, bill of materials",
 }
 
 

@@ -117,7 +117,7 @@ def rows(args):
 
 
 def _picture(domain, layout, tiles, size: int = 768) -> np.ndarray:
-    """The run rendered as ``mosaicist surface --png`` renders it (tiles coloured by shape)."""
+    """The run with its tiles as slabs coloured by shape (``mosaicist surface -o`` shows them so)."""
     names = {t.name: k for k, t in enumerate(tiles)}
     colours = tile_colours(np.array([names[t.shape] for t in layout.tiles]), rng=layout.seed)
     normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)

@@ -271,11 +271,34 @@ def diversity_table(reports: Reports) -> str:
     return "\n".join(lines) + "\n"
 
 
+def fixed_table(reports: Reports) -> str:
+    rows = reports.rows("fixed")
+    if not rows:
+        return _missing("fixed")
+    head = ["case", "domain", "tiles", "tile size", "scaled: tiles", "scaled %", "fixed: tiles", "fixed %",
+            "max area error", "BOM total", "check", "thinned / replaced / dropped", "fixed s"]
+    body = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        scaled = next((r for r in rows if r["case"] == case and r["method"] == "scaled"), {})
+        fixed = next((r for r in rows if r["case"] == case and r["method"] == "fixed size"), {})
+        body.append([case, str(fixed.get("domain", scaled.get("domain"))), str(fixed.get("tileset")),
+                     _fmt(fixed.get("tile_size"), 3), str(scaled.get("tiles", "-")), _fmt(scaled.get("coverage_%"), 2),
+                     str(fixed.get("tiles", "-")), _fmt(fixed.get("coverage_%"), 2),
+                     f"{fixed['max_area_error']:.1e}" if "max_area_error" in fixed else "-",
+                     str(fixed.get("bom_total", "-")), str(fixed.get("check", "-")),
+                     f"{fixed.get('thinned', '-')} / {fixed.get('replaced', '-')} / {fixed.get('dropped', '-')}",
+                     _fmt(fixed.get("seconds"), 1)])
+    lines = [f"**Real tiles** (`mosaicist bench fixed`; full Algorithm 1 both ways, seed {_seeds(reports, rows)}; "
+             "scaled: n = area / tile size^2 tiles scaled to the desired size as in the paper; fixed: every tile "
+             "at exactly tile size^2):", "", *_table(head, body)]
+    return "\n".join(lines) + "\n"
+
+
 #: Generated README part -> renderer of the reports.
 RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
     "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
-    "diversity": diversity_table,
+    "diversity": diversity_table, "fixed": fixed_table,
 }
 
 

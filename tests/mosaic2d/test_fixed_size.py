@@ -118,3 +118,10 @@ def test_fixed_size_off_leaves_the_layout_alone():
     doc = layout_to_dict(layout)
     assert "fixed_size" not in doc["params"] and "fixed_size" not in doc["stats"] and size_problems(doc) == []
     assert json.dumps(doc)  # serialisable as before
+
+
+def test_same_seed_same_real_tiles():
+    tiles = load_tileset("convex:8")
+    runs = [pack(load_domain("rect:4x4"), tiles, seed=4, real=real_tiles(tiles, 0.9), **QUICK) for _ in range(2)]
+    a, b = (layout_to_dict(r)["tiles"] for r in runs)
+    assert a == b and len(a) > 0
