@@ -75,7 +75,8 @@ def rows(args):
             if method == "fixed size":
                 areas = np.array([t.area for t in layout.tiles])
                 bom = bill_of_materials(layout)
-                row.update({"initial_tiles": layout.params["n"], "max_area_error": float(np.abs(areas / size**2 - 1).max()),
+                row.update({"initial_tiles": layout.params["n"],
+                            "max_area_error": float(np.abs(areas / size**2 - 1).max()),
                             "bom_total": sum(r[1] for r in bom), "shapes": len(bom),
                             "check": "OK" if check_document(layout_to_dict(layout)).ok else "FAIL",
                             **layout.stats["fixed_size"]})

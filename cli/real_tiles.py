@@ -31,7 +31,7 @@ def add_args(p, unit: str) -> None:
                    help=f"real tiles: every tile keeps its real size, never scaled (Hu et al. 2016 scale them, "
                         f"section 8). A shape's real area is (--tile-size x its inventory size)^2, --tile-size in "
                         f"{unit} (default 1); tiles that cannot reach it are replaced by a smaller shape that "
-                        "fits, or dropped; the count follows from the room")
+                        "fits, or dropped; the count follows from the room (--n: the initial count)")
     g.add_argument("--size-tolerance", type=unit_float, default=0.0,
                    help="allowed relative area error of a tile with --fixed-size (default 0: exact up to "
                         "floating-point rounding, 1e-9)")

@@ -91,8 +91,9 @@ def sheet_svg(panels: list[Panel], *, width: int = 1600) -> str:
     size = float(np.median([np.sqrt(polygon_area(r)) for r in rings])) if rings else 1.0
     gap = GAP * size
     boxes = [_box(p.rings + p.outline) for p in panels]
-    row_width = max(max((b[2] - b[0] for b in boxes), default=1.0), np.sqrt(sum((b[2] - b[0] + gap) * (b[3] - b[1] + gap)
-                                                                               for b in boxes)) * 1.5)
+    # rows about 1.5 times as wide as a square of the panels' total area, and at least the widest panel
+    total = sum((b[2] - b[0] + gap) * (b[3] - b[1] + gap) for b in boxes)
+    row_width = max(max((b[2] - b[0] for b in boxes), default=1.0), 1.5 * np.sqrt(total))
     x = y = row_height = 0.0
     placed = []
     for (x0, y0, x1, y1) in boxes:  # shelf packing, rows of at most row_width
@@ -127,7 +128,8 @@ def sheet_svg(panels: list[Panel], *, width: int = 1600) -> str:
             else:
                 out.append(f'<path d="{_path(ring)}" fill="none" stroke="#999" stroke-width="{stroke:.4g}" '
                            f'stroke-dasharray="{3 * stroke:.4g}"/>')
-                out.append(f'<text x="{cx:.6g}" y="{cy:.6g}" font-size="{0.8 * font:.4g}" fill="#999">{int(number)}</text>')
+                out.append(f'<text x="{cx:.6g}" y="{cy:.6g}" font-size="{0.8 * font:.4g}" '
+                           f'fill="#999">{int(number)}</text>')
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out)

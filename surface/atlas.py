@@ -137,19 +137,20 @@ def footprints(atlas: Atlas, tiles, normals) -> tuple[np.ndarray, np.ndarray]:
     e1 = tri[:, 1] - tri[:, 0]
     e2 = tri[:, 2] - tri[:, 0]
     face_n = np.cross(e1, e2)
-    face_n /= np.maximum(np.linalg.norm(face_n, axis=1, keepdims=True), 1e-300)
+    double_area = np.linalg.norm(face_n, axis=1)
+    face_n /= np.maximum(double_area, 1e-300)[:, None]
     height = np.einsum("ij,ij->i", centroid[face] - centers[tile], normals[tile])
     keep = (np.einsum("ij,ij->i", face_n[face], normals[tile]) > np.cos(np.radians(75))) & \
-        (np.abs(height) <= tile_radius[tile])
+        (np.abs(height) <= tile_radius[tile]) & (double_area[face] > 0)
     tile, face = tile[keep], face[keep]
     # face frame: x along e1, y in the face plane; corners at (0, 0), (|e1|, 0), (e2.x, e2.y)
     x_axis = e1 / np.linalg.norm(e1, axis=1, keepdims=True)
     y_axis = np.cross(face_n, x_axis)
     counts = np.array([len(t) for t in tiles])
     start = np.cumsum(counts) - counts
-    corner = np.concatenate([np.arange(s, s + c) for s, c in zip(start[tile], counts[tile])]) if len(tile) else \
-        np.zeros(0, dtype=np.int64)
-    pair = np.repeat(np.arange(len(tile)), counts[tile])
+    n_corners = counts[tile]  # every (tile, face) pair repeats its tile's corners
+    pair = np.repeat(np.arange(len(tile)), n_corners)
+    corner = start[tile][pair] + np.arange(n_corners.sum()) - np.repeat(np.cumsum(n_corners) - n_corners, n_corners)
     points = np.concatenate([np.asarray(t, dtype=np.float64) for t in tiles])[corner] - tri[face[pair], 0]
     xy = np.stack([np.einsum("ij,ij->i", points, x_axis[face[pair]]),
                    np.einsum("ij,ij->i", points, y_axis[face[pair]])], axis=1)
@@ -165,8 +166,9 @@ def footprints(atlas: Atlas, tiles, normals) -> tuple[np.ndarray, np.ndarray]:
     index = index[parts_kept]
     # plane point -> barycentric coordinates of the face -> UV
     f = face[index[ring]]
-    inverse = np.linalg.inv(np.stack([corners2[f, 1], corners2[f, 2]], axis=2))  # columns: corners 1, 2
-    b12 = np.einsum("nij,nj->ni", inverse, coords)
+    used = np.unique(face)
+    inverse = np.linalg.inv(np.stack([corners2[used, 1], corners2[used, 2]], axis=2))  # columns: corners 1, 2
+    b12 = np.einsum("nij,nj->ni", inverse[np.searchsorted(used, f)], coords)
     bary = np.c_[1.0 - b12.sum(axis=1), b12]
     uv = np.einsum("ni,nij->nj", bary, atlas.uv[atlas.faces[f]])
     pieces = shapely.polygons(shapely.linearrings(uv, indices=ring))
