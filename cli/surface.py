@@ -161,7 +161,7 @@ def run(args) -> int:
                        for t, rgb in zip(layout.tiles, colours)]
     files = []
     if real is not None:
-        panels = [replace(p, colours=colours[p.numbers - 1]) for p in panels]  # the colours chosen since
+        panels = [replace(p, colours=colours[p.numbers - 1]) for p in panels]  # the tiles' final colours
         files += real_tiles.files(layout, extra_targets, lambda _: sheet_svg(panels))
     if "json" in targets:
         files.append((targets["json"], dumps_layout(layout)))

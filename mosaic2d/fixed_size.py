@@ -221,14 +221,17 @@ def _candidate(real: RealTiles, left: np.ndarray, shape: int, tie: np.ndarray, r
     return int(index[rank]) if rank < len(index) else -1
 
 
-def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, *, thin_rounds: int = 8,
-           thin_share: float = 0.25, fill_rounds: int = 3) -> tuple[TileState, dict]:
+def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, *, thin_rounds: int = 30,
+           thin_share: float = 0.05, thin_iterations: int | None = None, fill_rounds: int = 3
+           ) -> tuple[TileState, dict]:
     """Bring every tile to its real size: thin out the short ones, make the rest exact, fill holes.
 
     1. Thinning: while tiles are short of their size, the ``thin_share``
        shortest of them (relative to their real size) are taken out and the
-       others relax at full size (Algorithm 2 with the single barrier 1, so
-       a barrier scales no tile below its size), growing into the room;
+       others relax at full size for ``thin_iterations`` (default twice
+       ``itn_max``; Algorithm 2 with the single barrier 1, so a barrier
+       scales no tile below its size), growing into the room; at most
+       ``thin_rounds`` times;
     2. `enforce`: the tiles still short are replaced by a shape that fits at
        full size, or dropped;
     3. hole filling: a tile in every large hole (:func:`combinatorics.fill_holes`),
@@ -241,6 +244,13 @@ def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, 
     stats : dict
         ``thinned`` tiles, ``replaced`` and ``dropped`` ones over all
         enforcements, and the hole-filling rounds kept (``fill_rounds``).
+
+    Notes
+    -----
+    Thinning 5% at a time with 12 iterations, against 25% with 6, raised
+    the square (seed 1) from 76.0 to 77.8% with convex tiles and from 72.3
+    to 75.5% with stones, and the bunny at tile size 0.107 (Algorithm 2
+    only) from 56.4 to 64.7%.
     """
     p = engine.params
     thinned = 0
@@ -252,7 +262,7 @@ def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, 
         out = short[np.argsort(ratio[short], kind="stable")[:max(1, int(np.ceil(thin_share * len(short))))]]
         thinned += len(out)
         state = engine.relax(state.take(np.setdiff1d(np.arange(len(state)), out)), barriers=(1.0,),
-                             iterations=p.iterations, name=f"thinning {k + 1}")
+                             iterations=thin_iterations or 2 * p.iterations, name=f"thinning {k + 1}")
     state, counts = enforce(engine, state, real, rng)
     matcher = getattr(engine, "matcher", None) or ShapeMatcher(engine.tiles)
     kept = 0
