@@ -275,7 +275,7 @@ def fixed_table(reports: Reports) -> str:
     rows = reports.rows("fixed")
     if not rows:
         return _missing("fixed")
-    head = ["case", "domain", "tiles", "tile size", "scaled: tiles", "scaled %", "fixed: tiles", "fixed %",
+    head = ["case", "domain", "tile set", "tile size", "scaled: tiles", "scaled %", "fixed: tiles", "fixed %",
             "max area error", "BOM total", "check", "thinned / replaced / dropped", "fixed s"]
     body = []
     for case in dict.fromkeys(r["case"] for r in rows):

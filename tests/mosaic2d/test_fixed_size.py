@@ -47,6 +47,8 @@ def test_the_check_passes_and_catches_a_shrunk_tile(convex_layout):
     bad["tiles"][3]["polygon"] = (center + 0.99 * (ring - center)).tolist()
     [problem] = size_problems(bad)
     assert "1 tile(s) not at their real size" in problem and "tile 3" in problem
+    bad["params"]["fixed_size"]["tolerance"] = 0.03  # area 0.99^2 = 0.9801: within 3%
+    assert size_problems(bad) == []
 
 
 def test_bill_of_materials_sums_to_the_tile_count(convex_layout):
