@@ -87,3 +87,19 @@ def test_bad_colour_and_texture_options_are_one_line_exit_2(ball, tmp_path, caps
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and expected in err[0], err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["junk.png"]
+
+
+def test_default_colours_come_from_the_mesh_vertex_colours(tmp_path):
+    """A PLY with vertex colours, red above y = 0 and blue below: tiles wholly on one side take its colour."""
+    mesh = trimesh.creation.icosphere(3)
+    mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=np.where(mesh.vertices[:, 1:2] > 0,
+                                                                           [220, 30, 30, 255], [30, 30, 220, 255]))
+    path = tmp_path / "painted.ply"
+    path.write_bytes(mesh.export(file_type="ply"))
+    assert _main([str(path), *FAST, "--json", str(tmp_path / "o.json")])[0] == 0
+    doc = json.loads((tmp_path / "o.json").read_text())
+    y = [np.array(t["polygon3d"])[:, 1] for t in doc["tiles"]]
+    colour = np.array([t["color"] for t in doc["tiles"]])
+    top, bottom = np.array([r.min() > 0.05 for r in y]), np.array([r.max() < -0.05 for r in y])
+    assert top.sum() >= 3 and bottom.sum() >= 3
+    assert (colour[top] == [220, 30, 30]).all() and (colour[bottom] == [30, 30, 220]).all()
