@@ -32,6 +32,7 @@ SUITES = {
     "diversity": "shape variety against coverage for values of --diversity (tile frequency as a second objective)",
     "surface": "Hu et al. 2016 Fig. 8 on meshes: coverage, size/DTS ratios and seconds beside the paper's",
     "image": "mosaics of pictures by every image method: coverage, boundary straddling, CIEDE2000 fidelity, seconds",
+    "fixed": "real fixed-size tiles (--fixed-size) beside the scaled tiles: coverage, exact areas, bill of materials",
 }
 
 

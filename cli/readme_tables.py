@@ -304,10 +304,33 @@ def image_timing_sentence(reports: Reports) -> str:
         return _missing("image-timing")
     r = rows[0]
     times = ", ".join(f"{t:.1f}" for t in r.get("_times", []))
-    return (f"An {r.get('size')} picture with {r.get('n')} {r.get('tiles')} tiles (`mosaicist bench image --cases "
+    return (f"An {r.get('size')} picture with {r.get('n')} tiles of the {r.get('tiles')} set (`mosaicist bench image --cases "
             f"{r.get('case')} --methods barriers --features {str(r.get('method')).split('-')[1]} --repeat "
             f"{len(r.get('_times', []))}`) takes a median of {_fmt(r.get('seconds'), 1)} s ({times} s), feature "
             f"barriers and all.\n")
+
+
+def fixed_table(reports: Reports) -> str:
+    rows = reports.rows("fixed")
+    if not rows:
+        return _missing("fixed")
+    head = ["case", "domain", "tile set", "tile size", "scaled: tiles", "scaled %", "fixed: tiles", "fixed %",
+            "max area error", "BOM total", "check", "thinned / replaced / dropped", "fixed s"]
+    body = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        scaled = next((r for r in rows if r["case"] == case and r["method"] == "scaled"), {})
+        fixed = next((r for r in rows if r["case"] == case and r["method"] == "fixed size"), {})
+        body.append([case, str(fixed.get("domain", scaled.get("domain"))), str(fixed.get("tileset")),
+                     _fmt(fixed.get("tile_size"), 3), str(scaled.get("tiles", "-")), _fmt(scaled.get("coverage_%"), 2),
+                     str(fixed.get("tiles", "-")), _fmt(fixed.get("coverage_%"), 2),
+                     f"{fixed['max_area_error']:.1e}" if "max_area_error" in fixed else "-",
+                     str(fixed.get("bom_total", "-")), str(fixed.get("check", "-")),
+                     f"{fixed.get('thinned', '-')} / {fixed.get('replaced', '-')} / {fixed.get('dropped', '-')}",
+                     _fmt(fixed.get("seconds"), 1)])
+    lines = [f"**Real tiles** (`mosaicist bench fixed`; full Algorithm 1 both ways, seed {_seeds(reports, rows)}; "
+             "scaled: n = area / tile size^2 tiles scaled to the desired size as in the paper; fixed: every tile "
+             "at exactly tile size^2):", "", *_table(head, body)]
+    return "\n".join(lines) + "\n"
 
 
 #: Generated README part -> renderer of the reports.
@@ -315,6 +338,7 @@ RENDERERS: dict[str, Callable[[Reports], str]] = {
     "paper": paper_table, "pack": pack_sentence, "relax-cycles": relax_sentence,
     "cvt": cvt_table, "classic": classic_table, "hausner": hausner_sentence, "surface": surface_table,
     "diversity": diversity_table, "image": image_table, "image-timing": image_timing_sentence,
+    "fixed": fixed_table,
 }
 
 
