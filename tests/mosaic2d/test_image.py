@@ -191,20 +191,23 @@ def test_same_seed_same_mosaic():
     assert [t.color for t in a.tiles] == [t.color for t in b.tiles]
 
 
-def test_a_stone_placed_where_it_was_cut_shows_its_photo():
+@pytest.fixture(scope="module")
+def gravel():
+    """The stone textures, the grey gravel photo they come from, and the stones tile set."""
     from mosaic2d.texture import stone_textures
     from mosaic2d.tilesets import stone_outlines
 
-    textures = stone_textures()
-    grey, rings = stone_outlines()
-    tiles = load_tileset("stones")
+    return stone_textures(), stone_outlines()[0], load_tileset("stones")
+
+
+def test_a_stone_placed_where_it_was_cut_shows_its_photo(gravel):
+    textures, grey, tiles = gravel
     name = tiles[0].name
     c, s = textures.frames[name]
     meta = tiles[0].vertices
     tile = PlacedTile(name, c + s * meta, s, 0.0, c, (200, 100, 50))
     layout = Layout(rectangle(grey.shape[1], grey.shape[0]), [tile])
     img = layout_image(layout, pixel_scale=1.0, texture=textures).astype(float)
-    inside = np.zeros(grey.shape, bool)
     inner = Polygon(tile.polygon).buffer(-2.0)
     y, x = np.mgrid[0:grey.shape[0], 0:grey.shape[1]]
     inside = shapely.contains_xy(inner, x, y)
@@ -216,13 +219,8 @@ def test_a_stone_placed_where_it_was_cut_shows_its_photo():
     assert np.median(img[..., 1][inside] / np.maximum(red, 1)) == pytest.approx(0.5, abs=0.03)
 
 
-def test_a_turned_stone_turns_its_texture():
-    from mosaic2d.texture import stone_textures
-    from mosaic2d.tilesets import stone_outlines
-
-    textures = stone_textures()
-    grey, _ = stone_outlines()
-    tiles = load_tileset("stones")
+def test_a_turned_stone_turns_its_texture(gravel):
+    textures, grey, tiles = gravel
     name = tiles[1].name
     c, s = textures.frames[name]
     angle, centre = 0.7, np.array([150.0, 160.0])
@@ -235,3 +233,13 @@ def test_a_turned_stone_turns_its_texture():
     source = c + ((shown - centre) @ rot) / 1.5  # the photo point of each shown pixel centre
     expected = map_coordinates(grey, [source[:, 1], source[:, 0]], order=1)
     assert np.corrcoef(img[shown[:, 1], shown[:, 0], 0], expected)[0, 1] > 0.95
+
+
+def test_feature_barriers_are_sampled_once_along_their_centre_line():
+    domain = image_domain(disc_image(), 15.0, features=0.5)
+    points = domain.barrier_samples(1.0)
+    dist = shapely.distance(domain.features, shapely.points(points))
+    on_line = dist < 1e-6
+    assert on_line.sum() >= domain.features.length  # no more than 1 pixel apart along the disc's outline
+    assert not np.any(~on_line & (dist < 1.0))  # and none on the slit's two sides
+    assert domain.contains([Point(70, 60).buffer(30)])[0] and not domain.contains([Point(70, 22).buffer(3)])[0]
