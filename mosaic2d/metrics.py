@@ -39,7 +39,7 @@ class LayoutCheck:
     outside : (q,) int
         Tiles not inside the domain.
     invalid : (r,) int
-        Tiles whose polygon is not simple.
+        Tiles whose polygon is not simple (or, on a surface, not planar).
     coverage : float
         Sum of tile areas divided by the domain area.
     mismatched : (s,) int
@@ -69,7 +69,7 @@ class LayoutCheck:
         if len(self.outside):
             parts.append(f"{len(self.outside)} tiles outside the domain (first: {int(self.outside[0])})")
         if len(self.invalid):
-            parts.append(f"{len(self.invalid)} self-intersecting tiles (first: {int(self.invalid[0])})")
+            parts.append(f"{len(self.invalid)} tiles that are not simple planar polygons (first: {int(self.invalid[0])})")
         if len(self.mismatched):
             parts.append(f"{len(self.mismatched)} tiles whose polygon disagrees with their shape, scale, angle "
                          f"and centre (first: {int(self.mismatched[0])})")

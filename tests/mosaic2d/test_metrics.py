@@ -16,7 +16,7 @@ GEOMETRIC = {
     "overlapping": "1 overlapping tile pairs (first: [0, 1])",
     "duplicated": "1 overlapping tile pairs (first: [4, 9], 1 of them duplicated tiles)",
     "outside": "1 tiles outside the domain (first: 0)",
-    "self_intersecting": "self-intersecting tiles (first: 0)",
+    "self_intersecting": "tiles that are not simple planar polygons (first: 0)",
 }
 POSE = ["off_centre", "off_scale", "off_angle", "off_shape"]
 
