@@ -107,10 +107,16 @@ def _targets(args) -> dict[str, Path]:
         text = str(text)
         if Path(text).suffix.lower() != suffix:
             raise InputError(f"must end in {suffix}", text)
-        if any(Path(text).resolve() == p.resolve() for p in targets.values()):
-            raise InputError("given as two outputs", text)
+        clash = [k for k, p in targets.items() if Path(text).resolve() == p.resolve()]
+        if clash:
+            raise InputError(f"given as two outputs ({OUTPUT_NAMES[clash[0]]} and {OUTPUT_NAMES[kind]})", text)
         targets[kind] = check_writable(text)
     return targets
+
+
+#: Output kind -> how an error names it.
+OUTPUT_NAMES = {"glb": "-o", "textured": "--textured", "obj": "--obj", "mtl": "the material file of --obj",
+                "obj_png": "the texture file of --obj", "json": "--json", "png": "--png"}
 
 
 def run(args) -> int:

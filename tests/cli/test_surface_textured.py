@@ -77,7 +77,7 @@ def test_palette_is_seeded(ball, tmp_path):
     (["--colour-image", "{t}/missing.png"], "missing.png: no such file"),
     (["--colour-image", "{t}/junk.png"], "junk.png: not a readable image"),
     (["--obj", "{t}/x.png"], "x.png: must end in .obj"),
-    (["--obj", "{t}/x.obj", "--png", "{t}/x.png"], "x.png: given as two outputs"),
+    (["--obj", "{t}/x.obj", "--png", "{t}/x.png"], "x.png: given as two outputs (the texture file of --obj and --png)"),
 ])
 def test_bad_colour_and_texture_options_are_one_line_exit_2(ball, tmp_path, capsys, argv, expected):
     (tmp_path / "junk.png").write_bytes(b"not a picture")
