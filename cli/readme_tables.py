@@ -20,7 +20,6 @@ to make it.
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 from typing import Callable

@@ -31,7 +31,6 @@ after every step keeps the layout valid whatever the chart error.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
