@@ -247,3 +247,21 @@ def cv_fixed(pixels) -> np.ndarray:
     half a pixel is taken off to sample at pixel centres.
     """
     return np.rint((np.asarray(pixels) - 0.5) * (1 << SHIFT)).astype(np.int32)
+
+
+def texture_at(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """The colour a textured mesh shows at the surface point closest to each of ``points``, ``(n, 3) int``.
+
+    The UV of the closest point is interpolated from its face's corners and
+    the texture (a glTF base colour or an OBJ/MTL diffuse map) sampled there,
+    as any 3D tool that loads the file would.
+    """
+    from .mesh import closest_point
+
+    material = mesh.visual.material
+    image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
+    if image is None or getattr(mesh.visual, "uv", None) is None:
+        raise ValueError("the mesh has no texture")
+    _, face, bary = closest_point(mesh, np.asarray(points, dtype=np.float64))
+    uv = np.einsum("ni,nij->nj", bary, mesh.visual.uv[mesh.faces[face]])
+    return trimesh.visual.color.uv_to_color(uv, image)[:, :3].astype(int)

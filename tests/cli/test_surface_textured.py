@@ -103,3 +103,20 @@ def test_default_colours_come_from_the_mesh_vertex_colours(tmp_path):
     top, bottom = np.array([r.min() > 0.05 for r in y]), np.array([r.max() < -0.05 for r in y])
     assert top.sum() >= 3 and bottom.sum() >= 3
     assert (colour[top] == [220, 30, 30]).all() and (colour[bottom] == [30, 30, 220]).all()
+
+
+def test_check_reads_the_tile_colours_back_from_the_textured_model(painted, tmp_path, capsys):
+    folder, _ = painted
+    capsys.readouterr()
+    assert main(["check", str(folder / "t.json"), "--textured", str(folder / "t.glb")]) == 0
+    assert "t.glb: OK: " in capsys.readouterr().out
+    for model in ("t.glb", "t.obj"):
+        assert main(["check", str(folder / "t.json"), "--textured", str(folder / model)]) == 0
+    doc = json.loads((folder / "t.json").read_text())
+    for t in doc["tiles"]:
+        t["color"] = [255 - c for c in t["color"]]  # a layout the model does not show
+    wrong = tmp_path / "wrong.json"
+    wrong.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["check", str(wrong), "--textured", str(folder / "t.glb")]) == 1
+    assert "FAIL: 0.00% of" in capsys.readouterr().out

@@ -10,10 +10,9 @@ import trimesh
 
 from mosaic2d.engine import pack
 from mosaic2d.tilesets import load_tileset
-from surface.atlas import bake, uv_atlas
+from surface.atlas import bake, texture_at, uv_atlas
 from surface.colour import palette_colours, parse_palette
 from surface.domain import SurfaceDomain
-from surface.mesh import closest_point
 from surface.export import textured_glb, textured_obj
 from surface.render import render, render_textured
 
@@ -38,11 +37,7 @@ def test_glb_texture_shows_every_tile_colour_at_its_centre(torus_mosaic):
     _, layout, colours, atlas, texture = torus_mosaic
     scene = trimesh.load(io.BytesIO(textured_glb(atlas, texture)), file_type="glb", process=False)
     (mesh,) = scene.geometry.values()
-    image = mesh.visual.material.baseColorTexture
-    centers = np.array([t.center for t in layout.tiles])
-    _, face, bary = closest_point(mesh, centers)
-    uv = np.einsum("ni,nij->nj", bary, mesh.visual.uv[mesh.faces[face]])
-    found = trimesh.visual.color.uv_to_color(uv, image)[:, :3].astype(int)
+    found = texture_at(mesh, np.array([t.center for t in layout.tiles]))
     close = np.abs(found - colours.astype(int)).max(axis=1) <= 2
     assert close.mean() >= 0.99, np.flatnonzero(~close)
 
