@@ -148,6 +148,8 @@ def scored(row: dict, layout, image: np.ndarray, tile: float, regions: np.ndarra
     figures = {"n": len(layout), "coverage_%": round(100 * quality["coverage"], 2),
                "straddling_%": round(100 * quality["straddling"], 2), "delta_e": round(quality["delta_e"], 3),
                "_layout": kept, "_picture": str(picture)}
+    if "features" in layout.params:  # the engine's barrier strength, as the layout records it
+        figures["features"] = layout.params["features"]
     return {**row, **figures}
 
 

@@ -283,9 +283,9 @@ def image_table(reports: Reports) -> str:
         name = str(r.get("method"))
         if name in IMAGE_METHODS:
             return f"{IMAGE_METHODS[name]}, {r.get('side_px')} px squares"
-        if name.startswith("no-barriers"):
+        if not r.get("features"):
             return f"this engine, {r.get('tiles')}, barriers off"
-        return f"this engine, {r.get('tiles')}, barriers `--features {name.split('-')[1]}`"
+        return f"this engine, {r.get('tiles')}, barriers `--features {r['features']:g}`"
 
     head = ["picture", "method", "tiles", "coverage %", "straddling %", "CIEDE2000", "median s"]
     body = [[f"{r.get('case')} ({r.get('size')})", method(r), str(r.get("n")), _fmt(r.get("coverage_%"), 2),
@@ -304,7 +304,7 @@ def image_timing_sentence(reports: Reports) -> str:
     r = rows[0]
     times = ", ".join(f"{t:.1f}" for t in r.get("_times", []))
     return (f"An {r.get('size')} picture with {r.get('n')} tiles of the {r.get('tiles')} set (`mosaicist bench image --cases "
-            f"{r.get('case')} --methods barriers --features {str(r.get('method')).split('-')[1]} --repeat "
+            f"{r.get('case')} --methods barriers --features {r.get('features', '?'):g} --repeat "
             f"{len(r.get('_times', []))}`) takes a median of {_fmt(r.get('seconds'), 1)} s ({times} s), feature "
             f"barriers and all.\n")
 

@@ -117,14 +117,14 @@ def layout_image(layout, size: int = 1024, grout: str = DEFAULT_GROUT, backgroun
         cv2.fillPoly(img, [ring], tuple(int(v) for v in c), cv2.LINE_AA, shift)
     if texture is not None:
         texture.apply(img, layout, k, lo, rings, shift)
+    thickness = max(1, int(round(grout_width * k)))
     if grout_width > 0 and rings:
-        thickness = max(1, int(round(grout_width * k)))
         cv2.polylines(img, rings, True, parse_color(grout), thickness, cv2.LINE_AA, shift)
     if bevel > 0 and rings:
         inside = np.zeros(shape, dtype=np.uint8)
         cv2.fillPoly(inside, rings, 1, cv2.LINE_8, shift)
         if grout_width > 0:
-            cv2.polylines(inside, rings, True, 0, max(1, int(round(grout_width * k))), cv2.LINE_8, shift)
+            cv2.polylines(inside, rings, True, 0, thickness, cv2.LINE_8, shift)
         width = 0.12 * k * float(np.sqrt(np.median([t.area for t in layout.tiles])))
         img = bevel_shading(img, inside.astype(bool), width, bevel)
     return img
