@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from mosaic2d.errors import InputError
@@ -28,7 +27,7 @@ from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image
 from mosaic2d.tilesets import load_tileset
 
 from .bench import engine_columns, keep_layout, timed
-from .classic import load_rgb
+from .classic import load_picture
 from .common import add_data_arg, say
 
 #: case -> (source, (width, height) or None to keep the size); ``data:`` sources are under --data/images,
@@ -61,22 +60,13 @@ def add_args(p):
 
 
 def load_case(source: str, size, data: str, max_side: int | None = None) -> np.ndarray:
-    kind, _, name = source.partition(":")
-    if kind == "skimage":
-        from skimage import data as skdata
-
-        image = getattr(skdata, name)()
-    else:
-        path = Path(data) / "images" / name
+    """A case's picture (``data:NAME`` under ``data``/images, or ``skimage:NAME``), at most ``max_side`` wide."""
+    if source.startswith("data:"):
+        path = Path(data) / "images" / source[len("data:"):]
         if not path.exists():
             raise FileNotFoundError(path)
-        image = load_rgb(str(path))
-    if max_side and max(size or image.shape[1::-1]) > max_side:
-        w, h = size or image.shape[1::-1]
-        size = (max(2, round(w * max_side / max(w, h))), max(2, round(h * max_side / max(w, h))))
-    if size is not None and (image.shape[1], image.shape[0]) != tuple(size):
-        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
-    return np.ascontiguousarray(image[..., :3])
+        source = str(path)
+    return load_picture(source, size, max_side)
 
 
 def _pick(text: str, allowed, what: str) -> list[str]:

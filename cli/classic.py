@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import cv2
+import numpy as np
 
 from mosaic2d.image_quality import image_quality
 from mosaic2d.raster import read_image
@@ -33,6 +34,30 @@ def add_args(p):
 def load_rgb(path: str):
     img = read_image(path, cv2.IMREAD_COLOR)
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def load_picture(spec: str, size: tuple[int, int] | None = None, max_side: int | None = None) -> np.ndarray:
+    """A picture file, or ``skimage:NAME`` (scikit-image's bundled ``skimage.data.NAME``), as RGB uint8.
+
+    Resized to ``size = (width, height)`` if given, then shrunk to at most
+    ``max_side`` pixels on the long side: area averaging when shrinking,
+    bicubic when enlarging (the benchmarks and comparison suites both load
+    their pictures here, so they see the same pixels).
+    """
+    if spec.startswith("skimage:"):
+        from skimage import data
+
+        image = getattr(data, spec[len("skimage:"):])()
+    else:
+        image = load_rgb(spec)
+    image = np.ascontiguousarray(image[..., :3])
+    w, h = size or image.shape[1::-1]
+    if max_side and max(w, h) > max_side:
+        size = (max(2, round(w * max_side / max(w, h))), max(2, round(h * max_side / max(w, h))))
+    if size is not None and (image.shape[1], image.shape[0]) != tuple(size):
+        shrink = size[0] < image.shape[1]
+        image = cv2.resize(image, tuple(int(v) for v in size), interpolation=cv2.INTER_AREA if shrink else cv2.INTER_CUBIC)
+    return image
 
 
 def run(args) -> int:

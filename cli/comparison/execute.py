@@ -19,6 +19,8 @@ from typing import Iterable, Iterator
 
 from mosaic2d.errors import InputError
 
+from ..common import resolve
+
 #: Seconds to wait for a Dask scheduler to answer.
 DASK_TIMEOUT = 20.0
 
@@ -48,8 +50,7 @@ def execute(job: Job) -> dict:
     from .methods import INPUTS, METHODS, picture
 
     config = job.config
-    out = {"key": job.key, "config": config, "status": "failed", "error": None, "traceback": None, "seconds": None,
-           "layout": None, "picture": None}
+    out = failed(job)
     try:
         method = METHODS[config["method"]]
         args = [INPUTS[name].load({f: v for f, v in config["inputs"].items() if f in INPUTS[name].fields})
@@ -57,7 +58,7 @@ def execute(job: Job) -> dict:
         options = dict(config["params"])
         if method.counted and config["n"] is not None:
             options["n"] = config["n"]
-        function = method.resolve()
+        function = resolve(method.function)
         t0 = time.perf_counter()
         layout = function(*args, seed=config["seed"], **options)
         out["seconds"] = round(time.perf_counter() - t0, 2)
@@ -75,10 +76,15 @@ def one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
 
 
+def failed(job: Job, error: str | None = None) -> dict:
+    """A job's result before it succeeds: status ``failed``, no layout, no picture."""
+    return {"key": job.key, "config": job.config, "status": "failed", "error": error, "traceback": None,
+            "seconds": None, "layout": None, "picture": None}
+
+
 def crashed(job: Job, exc: BaseException) -> dict:
     """The result of a job whose worker died or could not run it."""
-    return {"key": job.key, "config": job.config, "status": "failed", "error": f"worker failed: {one_line(exc)}",
-            "traceback": None, "seconds": None, "layout": None, "picture": None}
+    return failed(job, f"worker failed: {one_line(exc)}")
 
 
 def run_jobs(jobs: Iterable[Job], *, processes: int = 1, scheduler: str | None = None) -> Iterator[dict]:

@@ -15,7 +15,6 @@ irregular-tile mosaics of ``mosaicist image``, is).
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
@@ -76,32 +75,15 @@ class Method:
     label: str
     counted: bool = field(default=True)
 
-    def resolve(self) -> Callable:
-        module, _, name = self.function.partition(":")
-        return getattr(importlib.import_module(module), name)
-
 
 def _load_image(values: dict) -> np.ndarray:
     """A run's picture as ``(rows, cols, 3) uint8`` RGB, resized to ``size = [w, h]`` if given.
 
     ``skimage:NAME`` is one of scikit-image's bundled pictures (``skimage.data.NAME``).
     """
-    import cv2
+    from ..classic import load_picture
 
-    spec = values["image"]
-    if spec.startswith("skimage:"):
-        from skimage import data
-
-        image = getattr(data, spec[len("skimage:"):])()[..., :3]
-    else:
-        from mosaic2d.raster import read_image
-
-        image = cv2.cvtColor(read_image(spec, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
-    if "size" in values:
-        w, h = values["size"]
-        interp = cv2.INTER_AREA if image.shape[1] > w else cv2.INTER_CUBIC
-        image = cv2.resize(image, (int(w), int(h)), interpolation=interp)
-    return np.ascontiguousarray(image)
+    return load_picture(values["image"], tuple(values["size"]) if "size" in values else None)
 
 
 def _check_image(values: dict) -> None:

@@ -48,8 +48,11 @@ def _coverage_vs_tiles(fig: Figure, summaries: list[Summary]) -> None:
 
 
 def _group(s: Summary) -> str:
-    """What a run shares with the other methods' runs of its bar group: its tile set, or its picture."""
-    return s.run.inputs.get("tiles") or Path(s.run.inputs.get("image", s.run.id)).stem
+    """What a run shares with the other methods' runs of its bar group: its picture, or its tile set."""
+    image = s.run.inputs.get("image")
+    if image:
+        return image.partition(":")[2] if image.startswith("skimage:") else Path(image).stem
+    return s.run.inputs.get("tiles", s.run.id)
 
 
 def _method_bars(fig: Figure, summaries: list[Summary]) -> None:

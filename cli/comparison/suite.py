@@ -39,6 +39,7 @@ from typing import Any
 
 from mosaic2d.errors import InputError
 
+from ..common import DEFAULT_DATA
 from .methods import INPUTS, METHODS
 
 if sys.version_info >= (3, 11):
@@ -52,7 +53,6 @@ SHIPPED = Path(__file__).resolve().parent / "suites"
 PAPER_METRICS = {"coverage": "coverage %", "minutes": "minutes"}
 #: Plot kinds (drawn by :mod:`cli.comparison.plots`).
 PLOT_KINDS = ("coverage-vs-tiles", "method-bars", "tile-frequency", "size-ratio")
-DEFAULT_DATA = "../shared/data"
 
 _ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*\Z")
 _RUN_FIELDS = {"id": str, "figure": str, "label": str, "method": str, "seeds": list, "n": int, "params": dict,
@@ -195,7 +195,6 @@ def _run(entry: dict, defaults: dict, k: int, seeds: tuple[int, ...], data: str)
         del allowed["n"]
     _known(entry, allowed, where, f" for method {method_name}")
     entry = {**{k: v for k, v in defaults.items() if k in allowed and k != "id"}, **entry}
-    _known(entry, allowed, where)
     for key in ("id", *(next(iter(INPUTS[name].fields)) for name in method.inputs)):
         if key not in entry:
             raise InputError(f"missing field {key!r}", where)
