@@ -14,6 +14,7 @@ minutes with the scaled method alone).
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -52,19 +53,19 @@ def rows(args):
             raise InputError(f"unknown case {name!r}; choose from {', '.join(CASES)}", "--cases")
         where, spec, size = CASES[name]
         if where == "square":
-            domain = load_domain(where)
+            domain = scaled_domain = load_domain(where)
         else:
             mesh = Path(args.data) / "meshes" / where
             if not mesh.is_file():
                 raise InputError("no such mesh (give the shared data folder with --data)", str(mesh))
             scaled_domain = load_surface(mesh)
-            domain = load_surface(mesh, adaptive=False)  # real tiles: one size everywhere (cli/surface.py)
+            domain = replace(scaled_domain, adaptive=False)  # real tiles: one size everywhere (cli/surface.py)
         tiles = load_tileset(spec)
         n = int(round(domain.area / size**2))
         for method in ("scaled", "fixed size"):
             t0 = time.perf_counter()
             if method == "scaled":
-                layout = pack(domain if where == "square" else scaled_domain, tiles, n=n, seed=args.seed)
+                layout = pack(scaled_domain, tiles, n=n, seed=args.seed)
             else:
                 layout = pack(domain, tiles, seed=args.seed, real=real_tiles(tiles, size))
             seconds = time.perf_counter() - t0

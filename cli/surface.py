@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -30,19 +29,12 @@ from surface.render import DEFAULT_VIEW, render_textured
 from surface.sheet import chart_panels
 
 from . import real_tiles
-from .common import (add_diversity_args, add_run_args, diversity_options, naming, positive_float, positive_int,
+from .common import (add_diversity_args, color, add_run_args, diversity_options, naming, positive_float, positive_int,
                      progress_for, say, summary, unit_float)
 
 #: Tiles on a mesh when neither --n nor --tile-size is given.
 DEFAULT_TILES = 1000
 
-
-def colour_arg(text: str) -> tuple[int, int, int]:
-    """``#rrggbb`` for argparse."""
-    try:
-        return parse_color(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_args(p):
@@ -86,8 +78,8 @@ def add_args(p):
     out.add_argument("--obj", help="the textured mesh as OBJ, with FILE.mtl and FILE.png beside it (.obj)")
     out.add_argument("--texture-size", type=positive_int, default=2048,
                      help="baked texture width and height in texels (default %(default)s)")
-    out.add_argument("--grout", type=colour_arg, default=GROUT,
-                     help="grout colour in the baked texture, #rrggbb (default light cement grey)")
+    out.add_argument("--grout", type=color, default="#%02x%02x%02x" % GROUT,
+                     help="grout colour in the baked texture, #rrggbb (default %(default)s, light cement grey)")
     out.add_argument("--json", help="layout JSON (every tile with its colour)")
     out.add_argument("--png", help="picture of the baked texture on the mesh (.png)")
     out.add_argument("--size", type=positive_int, default=1024,
@@ -175,7 +167,7 @@ def run(args) -> int:
         files.append((targets["glb"], mosaic_scene(domain.mesh, rings, normals, colours).export(file_type="glb")))
     if {"textured", "obj", "png"} & targets.keys():
         atlas = uv_atlas(domain.mesh, resolution=args.texture_size)
-        texture = bake(atlas, rings, normals, colours, size=args.texture_size, grout=args.grout)
+        texture = bake(atlas, rings, normals, colours, size=args.texture_size, grout=parse_color(args.grout))
         if "textured" in targets:
             files.append((targets["textured"], textured_glb(atlas, texture)))
         if "obj" in targets:

@@ -194,7 +194,8 @@ def enforce(engine, state: TileState, real: RealTiles, rng: np.random.Generator,
     for rank in range(shapes):
         for offset in offsets:
             trying = short[~replaced[short]]
-            choice = np.array([_candidate(real, left, state.shape[i], tie, rank) for i in trying], dtype=np.int64)
+            table = np.array([_candidate(real, left, s, tie, rank) for s in range(len(real.areas))], dtype=np.int64)
+            choice = table[state.shape[trying]]  # a candidate depends on the shape alone: one per shape
             trying, choice = trying[choice >= 0], choice[choice >= 0]
             if not len(trying):
                 continue

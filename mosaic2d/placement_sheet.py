@@ -74,10 +74,11 @@ def plane_panel(layout) -> tuple[np.ndarray, Panel]:
     outline = [np.asarray(r) for p in (dom.get("polygons") or [dom["polygon"]]) for r in [p["exterior"], *p["holes"]]]
     tiles = [layout.tiles[k] for k in order]
     return order, Panel(dom.get("name", "plane"), [np.asarray(t.polygon) for t in tiles],
-                        np.arange(1, len(tiles) + 1), np.ones(len(tiles), dtype=bool), _colours(tiles), outline)
+                        np.arange(1, len(tiles) + 1), np.ones(len(tiles), dtype=bool), tile_fill_colours(tiles), outline)
 
 
-def _colours(tiles) -> np.ndarray:
+def tile_fill_colours(tiles) -> np.ndarray:
+    """Each tile's colour, or a neutral stone colour where it has none, ``(t, 3) int``."""
     return np.array([t.color if t.color is not None else (225, 220, 205) for t in tiles], dtype=np.int64).reshape(-1, 3)
 
 

@@ -215,8 +215,8 @@ def bake(atlas: Atlas, tiles, normals, colours, *, size: int = 2048, grout=GROUT
     tile = np.unique(owner)
     # a tile's pieces on neighbouring faces share edges: merged, they leave no seam inside the tile
     merged = shapely.set_precision(shapely.multipolygons(pieces, indices=np.searchsorted(tile, owner)), 0.1 / big)
-    rings, index = shapely.get_rings(shapely.get_parts(merged, return_index=True)[0], return_index=True)
-    part_owner = shapely.get_parts(merged, return_index=True)[1]
+    parts, part_owner = shapely.get_parts(merged, return_index=True)
+    rings, index = shapely.get_rings(parts, return_index=True)
     coords, ring = shapely.get_coordinates(rings, return_index=True)
     outlines = np.split(cv_fixed(uv_pixels(coords, big)), np.flatnonzero(np.diff(ring)) + 1) if len(coords) else []
     ring_owner = part_owner[index]
@@ -249,19 +249,14 @@ def cv_fixed(pixels) -> np.ndarray:
     return np.rint((np.asarray(pixels) - 0.5) * (1 << SHIFT)).astype(np.int32)
 
 
+
 def texture_at(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
     """The colour a textured mesh shows at the surface point closest to each of ``points``, ``(n, 3) int``.
 
-    The UV of the closest point is interpolated from its face's corners and
-    the texture (a glTF base colour or an OBJ/MTL diffuse map) sampled there,
-    as any 3D tool that loads the file would.
+    As any 3D tool that loads the file would show it (:func:`surface.colour.point_colours`).
     """
-    from .mesh import closest_point
+    from .colour import point_colours
 
-    material = mesh.visual.material
-    image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
-    if image is None or getattr(mesh.visual, "uv", None) is None:
+    if not isinstance(mesh.visual, trimesh.visual.TextureVisuals) or mesh.visual.uv is None:
         raise ValueError("the mesh has no texture")
-    _, face, bary = closest_point(mesh, np.asarray(points, dtype=np.float64))
-    uv = np.einsum("ni,nij->nj", bary, mesh.visual.uv[mesh.faces[face]])
-    return trimesh.visual.color.uv_to_color(uv, image)[:, :3].astype(int)
+    return np.rint(point_colours(mesh, points)).astype(int)

@@ -120,7 +120,16 @@ def mesh_colours(mesh: trimesh.Trimesh, tiles) -> np.ndarray:
         The mean colour over `tile_samples`.
     """
     points, owner = tile_samples(tiles)
-    _, face, bary = closest_point(mesh, points)
+    return _means(point_colours(mesh, points), owner, len(tiles))
+
+
+def point_colours(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """The mesh's own colour (texture, vertex or face colours) at the surface point closest to each point, ``(n, 3)``.
+
+    Textures are sampled bilinearly at the UV interpolated over the closest
+    point's face, vertex colours interpolated over it, face colours taken as they are.
+    """
+    _, face, bary = closest_point(mesh, np.asarray(points, dtype=np.float64))
     visual = mesh.visual
     if isinstance(visual, trimesh.visual.TextureVisuals):
         uv = np.einsum("ni,nij->nj", bary, np.asarray(visual.uv, dtype=np.float64)[mesh.faces[face]])
@@ -129,7 +138,7 @@ def mesh_colours(mesh: trimesh.Trimesh, tiles) -> np.ndarray:
         rgb = np.einsum("ni,nij->nj", bary, np.asarray(visual.vertex_colors, dtype=np.float64)[mesh.faces[face], :3])
     else:
         rgb = np.asarray(visual.face_colors, dtype=np.float64)[face, :3]
-    return _means(rgb, owner, len(tiles))
+    return rgb
 
 
 def _texture(visual):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mosaic2d.placement_sheet import Panel, reading_order
+from mosaic2d.placement_sheet import Panel, reading_order, tile_fill_colours
 from mosaic2d.tiles import TileSet
 
 #: Neighbour tiles shown around a chart: centres within this many mean tile sizes of one of its own.
@@ -43,7 +43,7 @@ def chart_panels(domain, layout, tiles: TileSet) -> tuple[np.ndarray, list[Panel
     angles = np.array([t.angle for t in layout.tiles], dtype=np.float64)
     scales = np.array([t.scale for t in layout.tiles], dtype=np.float64)
     shapes = [tiles[names[t.shape]].vertices for t in layout.tiles]
-    colours = np.array([t.color if t.color is not None else (225, 220, 205) for t in layout.tiles], dtype=np.int64)
+    colours = tile_fill_colours(layout.tiles)
     size = float(np.sqrt(np.mean(scales**2)))
     charts = [c for c in domain.charts(centers, angles, size) if len(c.tiles)]
     drawn, order = [], []

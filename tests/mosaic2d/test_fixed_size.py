@@ -78,9 +78,9 @@ def test_per_shape_sizes_and_stock_from_the_inventory():
     doc = layout_to_dict(layout)
     assert doc["params"]["fixed_size"]["inventory"] == {names[0]: 6, names[2]: 4}
     assert check_document(doc).ok
-    doc["params"]["fixed_size"]["inventory"][names[1]] = 0
-    if counts.get(names[1]):
-        assert any("more tiles than the inventory has" in p for p in size_problems(doc))
+    assert counts.get(names[0], 0) > 0
+    doc["params"]["fixed_size"]["inventory"][names[0]] = counts[names[0]] - 1  # one tile more than the stock
+    assert any("more tiles than the inventory has" in p for p in size_problems(doc))
 
 
 def test_a_short_tile_is_replaced_by_a_smaller_shape_or_dropped_never_shrunk():
