@@ -248,10 +248,10 @@ def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, 
 
     Notes
     -----
-    Thinning 5% at a time with 12 iterations, against 25% with 6, raised
-    the square (seed 1) from 76.0 to 77.8% with convex tiles and from 72.3
-    to 75.5% with stones, and the bunny at tile size 0.107 (Algorithm 2
-    only) from 56.4 to 64.7%.
+    With these defaults, ``mosaicist bench fixed`` (benchmarks/fixed, seed 1)
+    reaches 77.75% on the square with convex tiles and 75.50% with stones;
+    thinning 25% at a time with 6 iterations did worse in tuning runs that
+    were not kept.
     """
     p = engine.params
     thinned = 0
