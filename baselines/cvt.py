@@ -25,15 +25,12 @@ desired size), except that a tile is shrunk where it would not fit its next
 cell, because the exact polygon-site diagram needs disjoint sites (the
 originals' distance-field rendering tolerates overlaps; ours cannot: run
 literally at the nominal size with overlaps, cells fragment and coverage
-collapses to 9% on ``convex``). A shrunk tile keeps its smaller size
-(``regrow=False``). An earlier version re-fitted every tile to its cell
-from the nominal size in every iteration, i.e. tiles grew into any free
-room each iteration: that is the engine's own relaxation (Algorithm 2)
-with translation and rotation replaced by the CVT moves, not a CVT
-baseline, and it never converges - coverage kept rising with the
-iteration cap (Animosaics on ``convex``: 62.3% when it stopped after 8
-iterations, 67.7% after 60). With ``regrow=False`` the loop converges (see
-:func:`cvt_pack` for the measured curve).
+collapses to 9% on ``convex``). A shrunk tile keeps its smaller size, so
+sizes never grow during the relaxation and the loop converges (see
+:func:`cvt_pack` for the measured curve). Re-fitting every tile to its cell
+in every iteration instead would let tiles grow into any free room: that is
+the engine's own relaxation (Algorithm 2) with the CVT moves, not a CVT
+baseline, and it does not converge.
 
 Sites much smaller than their cells cannot give the paper's figures: with
 point-like sites the cells tend to regular hexagons, and scaling alone fits
@@ -43,7 +40,7 @@ a ``convex`` tile into a unit regular hexagon to 53-54% of its area
 Fritzsche 56.0 / 54.9% (``convex`` / ``stones``), far below Fig. 13. The
 paper's 60-68% need tiles big enough for the cells to follow their shapes.
 
-With these defaults (``mosaicist bench cvt``, 400 tiles in ``square``)
+With these defaults (``mosaicist compare cvt``, 400 tiles in ``square``)
 Animosaics covers 65.6 / 62.9% and Fritzsche 71.1 / 69.8% (``convex`` /
 ``stones``; seeds 0-2 stay within 0.6 points: 65.4-65.6 / 62.9-63.5 and
 71.0-71.4 / 69.8-70.4), against 60.9 / 68.1 and 59.7 / 64.8 in Fig. 13.
@@ -51,12 +48,11 @@ Animosaics covers 65.6 / 62.9% and Fritzsche 71.1 / 69.8% (``convex`` /
 Fritzsche et al.'s tool also lets the user resize tiles, but Hu et al.
 describe one relaxation for both methods, differing only in the
 orientation rule, with the final scaling their own addition; so Fritzsche
-gets no per-cell scaling inside the loop here either (it would only raise
-its coverage further: compare the ``regrow`` rows of the table).
+gets no per-cell scaling inside the loop here either.
 
 Remaining deviation from Fig. 13 (see the table in :func:`cvt_pack`):
 Fritzsche lands above Animosaics by 4-8 points in every configuration we
-tried (site size 0.1-1.0 of nominal, with and without regrowth, 5-60
+tried (site size 0.1-1.0 of nominal, 5-60
 iterations, 64 or 128 samples, n = 100 or 400, square or disk, both tile
 sets), whereas Fig. 13 has Animosaics ahead by 1.2 and 3.3 points.
 Aligning a tile with its own cell's principal axis fits it better for the
@@ -77,9 +73,9 @@ from typing import Callable
 import numpy as np
 import shapely
 
+from mosaic2d.engine.placement import TileState, initial_state, tile_count
 from mosaic2d.errors import InputError, InvariantError
 from mosaic2d.layout import Layout
-from mosaic2d.placement import TileState, initial_state, tile_count
 from mosaic2d.progress import Progress, ensure
 from mosaic2d.tiles import TileSet
 
@@ -175,7 +171,7 @@ def _inside_centers(cells, points: np.ndarray) -> np.ndarray:
 
 def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: int | None = None, seed: int = 0,
              progress: Progress | None = None, iterations: int = ITERATIONS, tol: float = TOLERANCE,
-             site_scale: float = SITE_SCALE, samples: int = SAMPLES_PER_SITE, regrow: bool = False) -> Layout:
+             site_scale: float = SITE_SCALE, samples: int = SAMPLES_PER_SITE) -> Layout:
     """Centroidal Voronoi relaxation with polygon sites, then scale-to-cell (Hu et al. section 7.2).
 
     Parameters
@@ -199,7 +195,7 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
         The largest single move does not settle: a few tiles keep flipping
         between two alignments (nearest side, or the cell axis of a nearly
         round cell), so the RMS move levels off near 0.004. Final coverage
-        against iterations, 400 tiles in ``square`` (``regrow=False``):
+        against iterations, 400 tiles in ``square``:
 
         ==========================  ====  ====  ====  ====  ====  ====
         iterations                     1     5    10    20    40    60
@@ -218,12 +214,6 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
         (see module notes).
     samples : int
         Outline samples per tile for the polygon-site Voronoi diagram.
-    regrow : bool
-        False (default): a tile shrunk to fit a cell keeps that size, so
-        sizes never grow during the relaxation, as in the originals. True:
-        every iteration re-fits each tile to its new cell from
-        ``site_scale`` times the nominal size (the earlier behaviour; not
-        a CVT, kept for the comparison in the module notes).
 
     Notes
     -----
@@ -235,12 +225,8 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
       it is an exact partition, so the result is overlap-free by
       construction, and approximates the true diagram to the sample spacing.
       Coarse samples make the bisector between two nearly touching tiles
-      zigzag into their gap. That mattered when every tile was re-fitted to
-      its cell each iteration (``regrow=True``; ``stones``: 32 / 64 / 128
-      samples gave 57.9 / 61.3 / 63.0% for Animosaics and 60.1 / 65.6 /
-      67.5% for Fritzsche); without regrowth tiles keep a gap to their
-      neighbours and 128 samples give the same coverage as 64 (Animosaics
-      ``convex``: 65.6% both).
+      zigzag into their gap; tiles keep a gap to their neighbours, and 128
+      samples give the same coverage as 64 (Animosaics ``convex``: 65.6% both).
     - Tiles are shrunk where they would not fit their next cell (less a
       relative gap ``SITE_GAP``), so the sites never overlap and their
       Voronoi diagram stays defined; the originals keep every tile at the
@@ -258,16 +244,13 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
     ===============================================  ===========  ===========
     configuration                                    Animosaics   Fritzsche
     ===============================================  ===========  ===========
-    regrow, 64 samples, tol 0.02 (earlier default)   62.3 / 61.3  68.4 / 65.6
-    regrow, 60 iterations                            67.7 / -     72.5 / -
-    regrow, site_scale 0.5, tol 0.02                 56.0 / 55.6  63.0 / 61.6
     fixed 0.1 x nominal (initial layout), tol 0.02   49.5 / 48.7  56.0 / 54.9
     fixed 0.1 x nominal, 60 iterations               51.9 / -     56.6 / -
-    no regrow, site_scale 0.5, tol 0.02              56.0 / 55.6  62.5 / 61.6
-    no regrow, tol 0.01                              62.9 / 61.8  69.0 / 67.4
-    no regrow, tol 0.005 (default)                   65.6 / 62.7  71.1 / 69.9
-    no regrow, tol 0.01, n = 100                     61.9 / 61.8  68.6 / 66.3
-    no regrow, tol 0.01, disk of area 400            62.8 / 60.7  70.4 / 69.1
+    site_scale 0.5, tol 0.02                         56.0 / 55.6  62.5 / 61.6
+    tol 0.01                                         62.9 / 61.8  69.0 / 67.4
+    tol 0.005 (default)                              65.6 / 62.7  71.1 / 69.9
+    tol 0.01, n = 100                                61.9 / 61.8  68.6 / 66.3
+    tol 0.01, disk of area 400                       62.8 / 60.7  70.4 / 69.1
     Fritzsche axis = PCA of cell vertices, tol 0.01  -            67.8 / 66.8
     ===============================================  ===========  ===========
 
@@ -295,10 +278,8 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
         centers = _inside_centers(cells, cm.centroid)
         target = rule(domain, cells, cm, centers) - tile_axis[state.shape]
         angles = target + np.pi * np.round((state.angles - target) / np.pi)
-        fitted = fit_scales(cells, shapes, centers, angles, cap)
-        if not regrow:
-            cap = fitted
-        scales = (1.0 - SITE_GAP) * fitted
+        cap = fit_scales(cells, shapes, centers, angles, cap)  # a shrunk tile keeps its smaller size
+        scales = (1.0 - SITE_GAP) * cap
         dist = np.linalg.norm(centers - state.centers, axis=1)
         move = float(np.sqrt(np.mean(dist**2)))
         state = TileState(state.shape, centers, angles, scales)
@@ -311,8 +292,7 @@ def cvt_pack(domain, tiles: TileSet, rule: OrientationRule, *, method: str, n: i
     upper = np.sqrt(shapely.area(cells))
     state = state.with_(scales=fit_scales(cells, shapes, state.centers, state.angles, upper))
     progress.close()
-    params = {"n": n, "iterations": iterations, "tol": tol, "site_scale": site_scale, "samples": samples,
-              "regrow": regrow}
+    params = {"n": n, "iterations": iterations, "tol": tol, "site_scale": site_scale, "samples": samples}
     stats = {"iterations": done, "converged": converged, "coverage_before_scaling": relaxed}
     return state.to_layout(domain, tiles, method=method, seed=seed, params=params, stats=stats)
 

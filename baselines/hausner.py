@@ -22,9 +22,10 @@ import numpy as np
 import shapely
 from scipy import ndimage as ndi
 
-from mosaic2d.domain import rectangle
 from mosaic2d.errors import InputError
 from mosaic2d.layout import Layout, PlacedTile
+from mosaic2d.picture.colour import colour_means
+from mosaic2d.plane import rectangle
 from mosaic2d.progress import Progress, ensure
 
 #: Iteration cap of the CVT.
@@ -312,8 +313,8 @@ def hausner_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int = 0, prog
     ========================================  ======  ========  ==========  =======
 
     "Dropped" tiles are sites left within about a pixel of an edge, in
-    strips between close edges too narrow for a tile. ``mosaicist bench
-    cvt`` resizes as ``bench classic`` does (cubic when the width is kept):
+    strips between close edges too narrow for a tile. ``mosaicist compare
+    cvt`` resizes as suite classic does (cubic when the width is kept):
     11,962 tiles, 61.3%, 130 dropped, 39 s.
     """
     image = np.asarray(image)
@@ -348,22 +349,21 @@ def hausner_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int = 0, prog
     keep = half >= MIN_HALF
     # colour: mean of the pixel centres under the tile (the site's pixel if it covers none)
     rgb = image.reshape(-1, 3).astype(np.float64)
-    count = np.zeros(n)
-    sums = np.zeros((n, 3))
+    pixels, owner = [], []
     for off in _window(reach):
         pix, inside, cheb = _frame(sites, angles, off, (rows, cols))
-        under = inside & (cheb <= half)
-        np.add.at(count, np.flatnonzero(under), 1.0)
-        np.add.at(sums, np.flatnonzero(under), rgb[pix[under]])
+        under = np.flatnonzero(inside & (cheb <= half))
+        pixels.append(pix[under])
+        owner.append(under)
     at_site = rgb[np.clip(sites[:, 1].astype(int), 0, rows - 1) * cols + np.clip(sites[:, 0].astype(int), 0, cols - 1)]
-    color = np.where(count[:, None] > 0, sums / np.maximum(count, 1)[:, None], at_site)
+    color = colour_means(rgb[np.concatenate(pixels)], np.concatenate(owner), n, fallback=at_site)
     corners = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
     tiles = []
     for i in np.flatnonzero(keep):
         c, s = np.cos(angles[i]), np.sin(angles[i])
         poly = half[i] * corners @ np.array([[c, -s], [s, c]]).T + sites[i]
         tiles.append(PlacedTile("square", poly, float(2 * half[i]), float(angles[i]), sites[i].copy(),
-                                tuple(int(round(x)) for x in color[i])))
+                                tuple(int(x) for x in color[i])))
     stats.update({"sites": n, "dropped": int(n - len(tiles)), "edge_pixels": int(edges.sum())})
     params = {"tile_size": tile_size, "n_tiles": n, "iterations": iterations, "tol": tol, "gap": gap,
               "window": WINDOW, "edges": "given" if given else f"canny sigma {sigma:g}"}

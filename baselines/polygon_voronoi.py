@@ -16,7 +16,7 @@ regions; this is also how Hu et al. approximate their partition (section
 Why vector rather than raster (a distance transform of the rasterised
 tiles): the cells must partition the domain *exactly* so that tiles scaled to
 fit their own cells can never overlap one another nor leave the domain, and
-:func:`mosaic2d.metrics.validate` checks exact polygons. Sample cells clipped
+:func:`mosaic2d.invariants.validate` checks exact polygons. Sample cells clipped
 to the domain form an exact partition (to floating-point round-off, far
 below the overlap tolerance of the checks); pixel cells would not. Qhull
 rather than GEOS's Voronoi builder: GEOS returned self-intersecting cells for

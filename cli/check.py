@@ -9,7 +9,6 @@ is not, 2 if any file is unreadable; every file is checked either way.
 
 from __future__ import annotations
 
-import surface.layout_kind  # noqa: F401  (registers the surface layout kind)
 from mosaic2d.errors import InputError
 from mosaic2d.layout_check import check_file
 from mosaic2d.tilesets import load_tileset
@@ -57,9 +56,9 @@ def textured_ok(layouts: list[str], textured: str, levels: int) -> bool:
     import numpy as np
     import trimesh
 
-    from mosaic2d.fileio import require_file
-    from mosaic2d.layout_io import read_layout
-    from surface.atlas import texture_at
+    from mosaic2d.io.files import require_file
+    from mosaic2d.io.layout_file import read_layout
+    from surface.colour import texture_at
 
     if len(layouts) != 1:
         raise InputError("--textured checks one layout at a time", "--textured")

@@ -6,25 +6,48 @@ import argparse
 import contextlib
 import importlib
 import math
+import stat
 import sys
 from pathlib import Path
 
-from mosaic2d.diversity import shape_weights
+import cv2
+import numpy as np
+
+from mosaic2d.data import ENVIRONMENT, data_folder
+from mosaic2d.engine.diversity import shape_weights
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import check_writable, write_all
-from mosaic2d.layout_io import dumps_layout, read_json
-from mosaic2d.metrics import validate
+from mosaic2d.invariants import validate
+from mosaic2d.io.files import check_writable, write_all
+from mosaic2d.io.layout_file import dumps_layout, read_json
+from mosaic2d.io.render import (
+    DEFAULT_GROUT,
+    encode_png,
+    layout_image,
+    layout_svg,
+    parse_color,
+)
 from mosaic2d.progress import TqdmProgress
-from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg, parse_color
+from mosaic2d.resources import check_memory, duration, estimated_memory, estimated_seconds, gigabytes
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
 def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    value = _int(text)
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
 
 
@@ -76,6 +99,18 @@ def add_diversity_args(parser: argparse.ArgumentParser) -> None:
                         help="no shape may exceed this share of the tiles through replacement or filling")
 
 
+def add_gap_arg(parser: argparse.ArgumentParser, units: str) -> None:
+    """``--gap WIDTH``: the minimum separation between tiles (:attr:`mosaic2d.engine.EngineParams.min_gap`)."""
+    parser.add_argument("--gap", type=non_negative_float, default=0.0,
+                        help=f"minimum separation between tiles in {units}, the grout joint or the kerf; tiles keep "
+                             "half of it from the domain boundary and barriers (default %(default)s, as the paper)")
+
+
+def gap_options(args) -> dict:
+    """The engine parameter of ``--gap`` (empty when it is 0)."""
+    return {"min_gap": args.gap} if args.gap else {}
+
+
 def diversity_options(args, tiles) -> dict:
     """Engine parameters of the diversity options (empty when none is given)."""
     options = {}
@@ -103,9 +138,14 @@ def color(text: str) -> str:
     return text
 
 
+#: Help of every ``--tiles`` option.
+TILES_HELP = ("tile set: convex[:COUNT], letters[:CHARS[@FONT.ttf]], stones[:PHOTO], clipart[:FOLDER], "
+              "uniform[:SPEC], or a file/folder (default %(default)s)")
+
+
 def add_run_args(parser: argparse.ArgumentParser) -> None:
     """``--seed`` and ``--quiet``."""
-    parser.add_argument("--seed", type=int, default=0, help="random seed (same inputs + seed = same result)")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="random seed (same inputs + seed = same result)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
@@ -121,14 +161,44 @@ def add_output_args(parser: argparse.ArgumentParser, main_output: str = "svg", s
                             help="PNG long side in pixels (default %(default)s)")
 
 
-#: Default ``--data`` folder: the shared data beside the repository, relative to the current folder.
-DEFAULT_DATA = "../shared/data"
+#: Default ``--max-side``: the long side, pixels, of the paper's test pictures (Liu et al. 2010, Starry Night
+#: 800 x 600), at which ``classic`` and ``image`` take about a minute with their defaults.
+MAX_SIDE = 800
+
+
+def add_max_side_arg(parser: argparse.ArgumentParser) -> None:
+    """``--max-side``: larger pictures are worked at this long side."""
+    parser.add_argument("--max-side", type=non_negative_int, default=MAX_SIDE,
+                        help="a picture with a longer side is shrunk to it first (area averaging), so that the "
+                             "defaults take about a minute on a phone photo; 0 keeps every pixel (default "
+                             "%(default)s px)")
+
+
+def shrink_note(original: tuple[int, int], image) -> str:
+    """The summary's note of a picture worked smaller than it is (empty if it was not)."""
+    worked = (image.shape[1], image.shape[0])
+    return "" if worked == tuple(original) else (f", picture {original[0]}x{original[1]} worked at "
+                                                 f"{worked[0]}x{worked[1]} (--max-side)")
+
+
+def worked_picture(image: np.ndarray, max_side: int) -> np.ndarray:
+    """``image`` shrunk by area averaging to at most ``max_side`` pixels on its long side (0: as it is)."""
+    h, w = image.shape[:2]
+    if not max_side or max(w, h) <= max_side:
+        return image
+    size = (max(2, round(w * max_side / max(w, h))), max(2, round(h * max_side / max(w, h))))
+    return cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+
+
+#: Default ``--data`` folder: the shared data folder found by :func:`mosaic2d.data.data_folder`.
+DEFAULT_DATA = str(data_folder() or "../shared/data")
 
 
 def add_data_arg(parser: argparse.ArgumentParser) -> None:
     """``--data``: the folder holding ``images/``, ``meshes/`` and ``clipart/`` (benchmarks)."""
     parser.add_argument("--data", default=DEFAULT_DATA,
-                        help="shared data folder (default %(default)s, relative to the current folder)")
+                        help=f"shared data folder (default ${ENVIRONMENT}, or shared/data beside the current folder "
+                             "or one of its parents)")
 
 
 def progress_for(args) -> TqdmProgress:
@@ -157,15 +227,51 @@ def output_targets(args, default_kind: str = "svg") -> dict[str, list[Path]]:
         if key in seen:
             raise InputError("given as two outputs", text)
         seen.add(key)
-        targets[kind].append(check_writable(text))
+        targets[kind].append(writable(text))
     return targets
+
+
+def writable(text: str) -> Path:
+    """:func:`~mosaic2d.io.files.check_writable`, and an existing file must not be read-only.
+
+    A file without any write permission bit is refused even where the
+    process could replace it (as root): replacing it would also change its mode.
+    """
+    path = check_writable(text)
+    if path.is_file() and not path.stat().st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH):
+        raise InputError("the existing file is read-only; remove it or make it writable to replace it", text)
+    return path
+
+
+def warn_without_outputs(paths) -> None:
+    """Say so when a run is about to compute a result that none of its output ``paths`` will keep."""
+    if not list(paths):
+        warn("no output named (-o, --json, --png, --svg): the result will only be summarised")
+
+
+#: A run estimated to take longer than this, seconds, is announced before it starts.
+LONG_RUN_SECONDS = 180.0
+
+
+def check_cost(n: int, source: str = "--n") -> None:
+    """Refuse ``n`` tiles beyond the available memory; announce a run estimated to take minutes."""
+    check_memory(n, source)
+    seconds = estimated_seconds(n)
+    if seconds > LONG_RUN_SECONDS:
+        warn(f"{n} tiles: roughly {duration(seconds)} and {gigabytes(estimated_memory(n))} of memory estimated "
+             "(Ctrl-C stops the run)")
+
+
+def warn(text: str) -> None:
+    """One warning line on stderr."""
+    print(f"mosaicist: warning: {text}", file=sys.stderr, flush=True)
 
 
 def check_output_file(text: str, suffixes: tuple[str, ...]) -> Path:
     """An output path with one of ``suffixes`` that can be written (checked before any work)."""
     if Path(text).suffix.lower() not in suffixes:
         raise InputError(f"output must end in {' or '.join(suffixes)}", text)
-    return check_writable(text)
+    return writable(text)
 
 
 def write_outputs(layout, args, targets, png_image=None, extra=()) -> None:
@@ -173,7 +279,7 @@ def write_outputs(layout, args, targets, png_image=None, extra=()) -> None:
 
     Validation comes first so that an invalid layout leaves no output file;
     every file is rendered before the first is written, and
-    :func:`~mosaic2d.fileio.write_all` leaves none of them if writing one fails.
+    :func:`~mosaic2d.io.files.write_all` leaves none of them if writing one fails.
     ``png_image`` overrides the default PNG rendering (image mosaics);
     ``extra`` are more ``(path, content)`` pairs written with them.
     """

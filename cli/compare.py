@@ -21,7 +21,7 @@ from cli.comparison.report import ours, status, write_report
 from cli.comparison.store import Store, job_key, package_version
 from cli.comparison.suite import check_inputs, load_suite, shipped_suites
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import check_writable
+from mosaic2d.io.files import check_writable
 
 from .common import positive_int, say
 
@@ -79,7 +79,8 @@ def run(args) -> int:
     summaries = {run.id: Summary(run, tuple(outcome(run, seed, keys[run.id, seed], store) for seed in run.seeds))
                  for run in suite.runs}
     plots = [draw(plot, summaries, out / "plots") for plot in suite.plots]
-    meta = {"version": version, "command": _command(args)}
+    carried = {o.carried for s in summaries.values() for o in s.good if o.carried}
+    meta = {"version": version, "command": _command(args), **({"carried": sorted(carried)} if carried else {})}
     write_report(suite, summaries, plots, meta, out)
     for s in summaries.values():
         paper = "" if s.run.paper is None else f" (paper {s.run.paper.value:g})"

@@ -14,18 +14,18 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from mosaic2d.domain import rectangle
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import check_writable, write_all
-from mosaic2d.image_quality import image_quality, picture_extent
-from mosaic2d.layout_io import dumps_layout
-from mosaic2d.metrics import validate
-from mosaic2d.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg
+from mosaic2d.invariants import validate
+from mosaic2d.io.files import write_all
+from mosaic2d.io.layout_file import dumps_layout
+from mosaic2d.io.render import DEFAULT_GROUT, encode_png, layout_image, layout_svg
+from mosaic2d.picture.quality import image_quality, picture_extent
+from mosaic2d.picture.texture import stone_textures
+from mosaic2d.plane import rectangle
 from mosaic2d.resources import check_memory
-from mosaic2d.texture import stone_textures
 from mosaic2d.tilesets import load_tileset
 
-from .common import add_run_args, positive_int, progress_for, resolve, say, summary
+from .common import add_run_args, positive_int, progress_for, resolve, say, summary, writable
 
 #: The demo's outputs, written into ``--out`` all or nothing once both runs are done.
 OUTPUTS = ("demo-stones.json", "demo-stones.svg", "demo-stones.png", "demo-classic.json", "demo-classic.png",
@@ -46,10 +46,10 @@ def output_folder(text: str) -> Path:
     if out.exists() and not out.is_dir():
         raise InputError("is a file, expected a folder", text)
     if not out.exists():
-        check_writable(out)  # made at the end: its parent must exist and be writable
+        writable(out)  # made at the end: its parent must exist and be writable
     else:
         for name in OUTPUTS:
-            check_writable(out / name)
+            writable(out / name)
     return out
 
 
@@ -62,7 +62,7 @@ def run(args) -> int:
 
     side = float(args.n) ** 0.5
     t0 = time.perf_counter()
-    layout = resolve("mosaic2d.engine:pack")(rectangle(side, side), load_tileset("stones"), n=args.n,
+    layout = resolve("mosaic2d.engine.pipeline:pack")(rectangle(side, side), load_tileset("stones"), n=args.n,
                                               seed=args.seed, progress=progress)
     seconds = time.perf_counter() - t0
     progress.close()
@@ -79,7 +79,7 @@ def run(args) -> int:
 
     photo, stones = data.chelsea(), load_tileset("stones")
     t0 = time.perf_counter()
-    picture = resolve("mosaic2d.image_mosaic:image_mosaic")(photo, stones, n=IMAGE_TILES, seed=args.seed,
+    picture = resolve("mosaic2d.picture.mosaic:image_mosaic")(photo, stones, n=IMAGE_TILES, seed=args.seed,
                                                               progress=progress, name="chelsea")
     seconds = time.perf_counter() - t0
     progress.close()

@@ -5,44 +5,59 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from mosaic2d.domain import load_domain
+from mosaic2d.engine.placement import tile_count
 from mosaic2d.errors import InputError
-from mosaic2d.placement import tile_count
-from mosaic2d.placement_sheet import plane_panel, sheet_svg
-from mosaic2d.raster import IMAGE_SUFFIXES
+from mosaic2d.io.raster import IMAGE_SUFFIXES
+from mosaic2d.plane import load_domain
+from mosaic2d.realtiles.sheet import plane_panel, sheet_svg
 from mosaic2d.resources import check_memory
 from mosaic2d.tilesets import load_tileset
 
 from . import real_tiles
-from .common import (add_diversity_args, add_output_args, add_run_args, diversity_options, naming, output_targets,
-                     positive_float, positive_int, progress_for, resolve, say, summary, write_outputs)
+from .common import (
+    TILES_HELP,
+    add_diversity_args,
+    add_gap_arg,
+    add_output_args,
+    add_run_args,
+    check_cost,
+    diversity_options,
+    gap_options,
+    naming,
+    output_targets,
+    positive_float,
+    positive_int,
+    progress_for,
+    resolve,
+    say,
+    summary,
+    warn_without_outputs,
+    write_outputs,
+)
+from .methods import offered_by
 
 #: Tiles in a mask-image domain when neither --n nor --tile-size is given (its units are pixels, so the
 #: tile-unit default would ask for one tile per pixel); 400 is the size of the paper's planar figures.
 IMAGE_DEFAULT_TILES = 400
 
-#: --method -> implementation, all ``f(domain, tiles, *, n, seed, progress, **options) -> Layout``
-METHODS = {
-    "hu2016": "mosaic2d.engine:pack",
-    "animosaics": "baselines.cvt:animosaics",
-    "fritzsche": "baselines.cvt:fritzsche",
-}
+#: --method -> implementation, all ``f(domain, tiles, *, n, seed, progress, **options) -> Layout`` (the one registry)
+METHODS = offered_by("pack")
 
 
 def add_args(p):
     p.add_argument("--domain", default="square", help="square, rect:WxH, or a .json/.svg/.wkt/mask-image file")
-    p.add_argument("--tiles", default="convex",
-                   help="convex, letters, stones[:PHOTO], clipart[:FOLDER], uniform[:SPEC], or a file/folder")
+    p.add_argument("--tiles", default="convex", help=TILES_HELP)
     p.add_argument("--n", type=positive_int, help="number of tiles (default: domain area / tile-size^2; "
                                                   f"{IMAGE_DEFAULT_TILES} in a mask image without --tile-size)")
     p.add_argument("--tile-size", type=positive_float,
                    help="linear size of a tile in domain units, for the default --n (default 1; "
                         "e.g. 20 for a mask image in pixels)")
     p.add_argument("--method", choices=sorted(METHODS), default="hu2016", help="packing method (default %(default)s)")
-    p.add_argument("--stages", help="hu2016 only: comma-separated prefix of "
-                                    "relax,permute,replace,fill (default: all)")
+    p.add_argument("--stages", help="hu2016 only: comma-separated prefix of relax,permute,replace,fill,grow "
+                                    "(default: all; up to fill is the paper's Algorithm 1)")
     p.add_argument("--iterations", type=positive_int, help="iterations per phase (method-specific default)")
     add_diversity_args(p)
+    add_gap_arg(p, "domain units")
     real_tiles.add_args(p, "domain units")
     add_run_args(p)
     add_output_args(p)
@@ -52,6 +67,9 @@ def default_count(args, domain) -> int:
     """``--n``, else the domain's area over the tile area (section 5.1), else 400 tiles in a mask image."""
     if args.n is None and args.tile_size is None and Path(args.domain).suffix.lower() in IMAGE_SUFFIXES:
         return IMAGE_DEFAULT_TILES
+    if args.n is None and args.tile_size is not None and args.tile_size ** 2 > domain.area:
+        raise InputError(f"tile size {args.tile_size:g} exceeds the domain (area {domain.area:.4g}: "
+                         "not one whole tile fits)", "--tile-size")
     return tile_count(domain, args.n, 1.0 if args.tile_size is None else args.tile_size)
 
 
@@ -76,15 +94,19 @@ def run(args) -> int:
     engine_options = diversity_options(args, tiles)
     if engine_options and args.method != "hu2016":
         raise InputError("--diversity, --weights and --max-share apply to --method hu2016 only", "--diversity")
-    options.update(engine_options)
+    if args.gap and args.method != "hu2016":
+        raise InputError("applies to --method hu2016 only", "--gap")
+    options.update(engine_options, **gap_options(args))
     method = resolve(METHODS[args.method])
     real = real_tiles.real(args, tiles)
     if real is not None:
-        options["real"] = real
-    progress = progress_for(args)
-    t0 = time.perf_counter()
+        options["sizing"] = real
     n = default_count(args, domain) if real is None else real.count(domain.area, args.n)
-    check_memory(n)
+    check_cost(n)
+    warn_without_outputs([p for paths in targets.values() for p in paths] + list(extra_targets.values()))
+    progress = progress_for(args)
+    progress.stage("initial placement")
+    t0 = time.perf_counter()
     layout = method(domain, tiles, n=n, seed=args.seed, progress=progress, **options)
     seconds = time.perf_counter() - t0
     progress.close()

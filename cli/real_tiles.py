@@ -1,6 +1,6 @@
 """Real fixed-size tiles on the command line, shared by ``mosaicist pack`` and ``mosaicist surface``.
 
-``--fixed-size`` packs real tiles (:mod:`mosaic2d.fixed_size`): a shape's
+``--fixed-size`` packs real tiles (:mod:`mosaic2d.realtiles.fixed_size`): a shape's
 real size is ``--tile-size`` (domain or mesh units) times its ``size`` in
 the ``--inventory`` file (default 1), i.e. its real area is
 ``(tile_size * size) ** 2``; every tile of the result has exactly that
@@ -14,11 +14,17 @@ from pathlib import Path
 from typing import Callable
 
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import check_writable
-from mosaic2d.fixed_size import RealTiles, bill_of_materials, bom_csv, read_inventory, real_tiles
+
+from mosaic2d.realtiles.fixed_size import (
+    RealTiles,
+    bill_of_materials,
+    bom_csv,
+    read_inventory,
+    real_tiles,
+)
 from mosaic2d.tiles import TileSet
 
-from .common import unit_float
+from .common import unit_float, writable
 
 #: Output option -> suffix.
 OUTPUTS = {"bom": ".csv", "sheet": ".svg"}
@@ -57,6 +63,17 @@ def targets(args, others=()) -> dict[str, Path]:
                 raise InputError("needs --fixed-size", f"--{option}")
         if args.size_tolerance:
             raise InputError("needs --fixed-size", "--size-tolerance")
+    return checked_paths(given, others)
+
+
+def checked_paths(given: dict[str, str], others=()) -> dict[str, Path]:
+    """``{kind: path}`` of ``--bom`` / ``--sheet`` outputs, each with its suffix, writable, apart from the others.
+
+    Raises
+    ------
+    InputError
+        If an output is misnamed, not writable or given twice.
+    """
     seen = {Path(p).resolve() for p in others}
     result = {}
     for kind, text in given.items():
@@ -65,7 +82,7 @@ def targets(args, others=()) -> dict[str, Path]:
         if Path(text).resolve() in seen:
             raise InputError("given as two outputs", text)
         seen.add(Path(text).resolve())
-        result[kind] = check_writable(text)
+        result[kind] = writable(text)
     return result
 
 
@@ -94,3 +111,14 @@ def summary(layout) -> str:
     return (f", fixed size: {sum(r[1] for r in rows)} tiles of {len(rows)} shapes at their real size "
             f"({stats['thinned']} thinned, {stats['replaced']} replaced, {stats['dropped']} dropped)")
 
+
+
+def pack_fixed_size(domain, tiles: TileSet, *, tile_size: float = 1.0, seed: int = 0, **options):
+    """The engine with real tiles of ``tile_size`` (``mosaicist pack --fixed-size``), for the comparison suites.
+
+    The tile count follows from the room (:meth:`RealTiles.count`); ``options``
+    are the engine's keyword arguments.
+    """
+    from mosaic2d.engine.pipeline import pack
+
+    return pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size), **options)

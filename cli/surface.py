@@ -9,42 +9,74 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from mosaic2d.engine import pack
+from mosaic2d.engine.pipeline import pack
+from mosaic2d.engine.placement import tile_count
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import check_writable, write_all
-from mosaic2d.layout_io import dumps_layout
-from mosaic2d.metrics import validate
-from mosaic2d.placement import tile_count
-from mosaic2d.placement_sheet import sheet_svg
-from mosaic2d.raster import read_image
-from mosaic2d.render import encode_png, parse_color
-from mosaic2d.resources import check_memory
+from mosaic2d.invariants import validate
+from mosaic2d.io.files import write_all
+from mosaic2d.io.layout_file import dumps_layout
+from mosaic2d.io.raster import read_image
+from mosaic2d.io.render import DEFAULT_GROUT, encode_png, parse_color
+from mosaic2d.realtiles.sheet import sheet_svg
+from mosaic2d.size_ratio import size_ratio_stats
 from mosaic2d.tilesets import load_tileset
-from surface.atlas import GROUT, bake, uv_atlas
-from surface.colour import (load_colour_mesh, mesh_colours, palette_colours, parse_palette, parse_view,
-                            projected_colours)
-from surface.domain import load_surface
-from surface.export import mosaic_scene, textured_glb, textured_obj, tile_colours
+from surface.atlas import bake, uv_atlas
+from surface.colour import (
+    load_colour_mesh,
+    mesh_colours,
+    palette_colours,
+    parse_palette,
+    parse_view,
+    projected_colours,
+    random_palette_colours,
+)
+from surface.domain import SurfaceDomain
+from surface.export import mosaic_scene, textured_glb, textured_obj
+from surface.mesh import load_mesh, refined
 from surface.render import DEFAULT_VIEW, render_textured
 from surface.sheet import chart_panels
 
 from . import real_tiles
-from .common import (add_diversity_args, color, add_run_args, diversity_options, naming, positive_float, positive_int,
-                     progress_for, say, summary, unit_float)
+from .common import (
+    TILES_HELP,
+    add_diversity_args,
+    add_gap_arg,
+    add_run_args,
+    check_cost,
+    color,
+    diversity_options,
+    gap_options,
+    naming,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    progress_for,
+    say,
+    summary,
+    unit_float,
+    warn_without_outputs,
+    writable,
+)
 
 #: Tiles on a mesh when neither --n nor --tile-size is given.
 DEFAULT_TILES = 1000
+#: A mesh with an edge longer than this many mean tile sizes is subdivided to it before packing. Measured on an
+#: open box of 10 triangles, 300 tiles: 54.0% coverage as it is, 77.6% refined to 2 tile sizes, 79.3% to 1, and
+#: 79.7% for the box subdivided to half a tile size.
+REFINE_EDGE = 1.0
 
 
 
 def add_args(p):
     p.add_argument("mesh", help="triangle mesh: .obj, .ply, .off, .stl, .glb or .gltf")
-    p.add_argument("--tiles", default="stones",
-                   help="convex, letters, stones[:PHOTO], clipart[:FOLDER], uniform[:SPEC], or a file/folder")
+    p.add_argument("--tiles", default="stones", help=TILES_HELP)
     count = p.add_mutually_exclusive_group()
     count.add_argument("--n", type=positive_int, help=f"number of tiles (default {DEFAULT_TILES}, or from --tile-size)")
     count.add_argument("--tile-size", type=positive_float,
                        help="mean tile size in mesh units: n = mesh area / tile-size^2")
+    p.add_argument("--part", type=non_negative_int,
+                   help="pack the K-th largest connected part of the mesh (0: all parts together; default: the "
+                        "largest, with a warning when there are several)")
     p.add_argument("--feature-angle", type=positive_float, default=60.0,
                    help="dihedral angle (degrees) above which an edge is a sharp feature barrier (default %(default)s)")
     p.add_argument("--uniform", action="store_true", help="same desired size everywhere (no curvature sizing)")
@@ -57,6 +89,7 @@ def add_args(p):
     p.add_argument("--stages", help="comma-separated prefix of relax,permute,replace,fill (default: all)")
     p.add_argument("--iterations", type=positive_int, help="iterations per barrier phase")
     add_diversity_args(p)
+    add_gap_arg(p, "mesh units")
     real_tiles.add_args(p, "mesh units (required)")
     add_run_args(p)
     colour = p.add_argument_group("tile colours (default: the mesh's own texture or vertex colours where it has them, "
@@ -78,8 +111,9 @@ def add_args(p):
     out.add_argument("--obj", help="the textured mesh as OBJ, with FILE.mtl and FILE.png beside it (.obj)")
     out.add_argument("--texture-size", type=positive_int, default=2048,
                      help="baked texture width and height in texels (default %(default)s)")
-    out.add_argument("--grout", type=color, default="#%02x%02x%02x" % GROUT,
-                     help="grout colour in the baked texture, #rrggbb (default %(default)s, light cement grey)")
+    out.add_argument("--grout", type=color, default=DEFAULT_GROUT,
+                     help="grout colour in the baked texture, #rrggbb (default %(default)s, dark enough that no "
+                          "stone palette colour reads as a gap)")
     out.add_argument("--json", help="layout JSON (every tile with its colour)")
     out.add_argument("--png", help="picture of the baked texture on the mesh (.png)")
     out.add_argument("--size", type=positive_int, default=1024,
@@ -102,7 +136,7 @@ def _targets(args) -> dict[str, Path]:
         clash = [k for k, p in targets.items() if Path(text).resolve() == p.resolve()]
         if clash:
             raise InputError(f"given as two outputs ({OUTPUT_NAMES[clash[0]]} and {OUTPUT_NAMES[kind]})", text)
-        targets[kind] = check_writable(text)
+        targets[kind] = writable(text)
     return targets
 
 
@@ -122,31 +156,35 @@ def run(args) -> int:
     palette = parse_palette(args.palette) if args.palette else None
     image = read_image(args.colour_image, cv2.IMREAD_COLOR)[:, :, ::-1] if args.colour_image else None
     with naming(args.mesh):
-        domain = load_surface(args.mesh, feature_angle=args.feature_angle,
-                              adaptive=not (args.uniform or args.fixed_size),
-                              orient=args.orient, symmetry=args.symmetry)
+        mesh = load_mesh(args.mesh, args.part)
     with naming(args.tiles):
         tiles = load_tileset(args.tiles)
     real = real_tiles.real(args, tiles)
     if real is not None:
-        n = real.count(domain.area)
+        n = real.count(mesh.area)
     elif args.n is None and args.tile_size is None:
         n = DEFAULT_TILES
     else:
-        n = tile_count(domain, args.n, args.tile_size or 1.0)
-    check_memory(n)
+        n = tile_count(mesh, args.n, args.tile_size or 1.0)
+    check_cost(n)
+    warn_without_outputs([*targets.values(), *extra_targets.values()])
+    progress = progress_for(args)
+    progress.stage("mesh: refinement, curvature, barriers")
+    mesh = refined(mesh, REFINE_EDGE * np.sqrt(mesh.area / n))
+    domain = SurfaceDomain(mesh, name=args.mesh, feature_angle=args.feature_angle,
+                           adaptive=not (args.uniform or args.fixed_size), orient=args.orient, symmetry=args.symmetry)
     options = {"stages": args.stages} if args.stages else {}
     if real is not None:
-        options["real"] = real
-    options.update(diversity_options(args, tiles))
+        options["sizing"] = real
+    options.update(diversity_options(args, tiles), **gap_options(args))
     if args.iterations:
         options["iterations"] = args.iterations
-    progress = progress_for(args)
+    progress.stage("initial placement")
     t0 = time.perf_counter()
     layout = pack(domain, tiles, n=n, seed=args.seed, progress=progress, **options)
     seconds = time.perf_counter() - t0
-    progress.close()
-    layout.stats.update(surface_stats(domain, layout))
+    progress.stage("colours, texture baking, rendering")
+    layout.stats.update(size_ratio_stats(domain, layout))
     validate(layout)
     panels = []
     if real is not None:  # tiles listed in sheet order, so a tile's number is its place in the layout
@@ -176,9 +214,12 @@ def run(args) -> int:
         if "png" in targets:
             picture = render_textured(domain.mesh, atlas.corner_uv, texture, size=(args.size, args.size), view=view)
             files.append((targets["png"], encode_png(picture)))
+    progress.close()
     write_all(files)
     ratio = layout.stats["size_ratio"]
+    refine = domain.mesh.metadata.get("max_edge")
     say(summary(layout, seconds) + f", size/DTS in [0.7, 1.2]: {100 * ratio['share_0.7_1.2']:.1f}%"
+        + (f", mesh refined to edges <= {refine:.3g} ({len(domain.mesh.faces)} faces)" if refine else "")
         + (real_tiles.summary(layout) if real is not None else ""))
     return 0
 
@@ -189,23 +230,9 @@ def _colours(args, tiles, layout, domain, image, palette, view) -> np.ndarray:
     if image is not None:
         return projected_colours(image, rings, domain.mesh.vertices, view)
     if palette is not None:
-        return palette_colours(len(rings), palette, args.seed, variation=args.colour_variation)
+        return random_palette_colours(len(rings), palette, args.seed, variation=args.colour_variation)
     own = load_colour_mesh(args.mesh)
     if own is not None:
         return mesh_colours(own, rings)
     names = {t.name: k for k, t in enumerate(tiles)}
-    return tile_colours(np.array([names[t.shape] for t in layout.tiles], dtype=np.int64), rng=args.seed)
-
-
-def surface_stats(domain, layout) -> dict:
-    """Fig. 5c-d: the ratio of every tile's size to the desired tile size at its centre."""
-    if not layout.tiles:
-        return {"size_ratio": {"share_0.7_1.2": 0.0, "histogram": [], "bins": []}}
-    centers = np.array([t.center for t in layout.tiles])
-    desired = np.sqrt(domain.area / layout.params["n"]) * domain.size_field(centers)
-    ratio = np.array([t.scale for t in layout.tiles]) / desired
-    bins = np.linspace(0.0, 1.5, 16)
-    return {"size_ratio": {"share_0.7_1.2": float(np.mean((ratio >= 0.7) & (ratio <= 1.2))),
-                           "median": float(np.median(ratio)),
-                           "histogram": np.histogram(np.clip(ratio, 0, 1.5), bins=bins)[0].tolist(),
-                           "bins": bins.tolist()}}
+    return palette_colours(np.array([names[t.shape] for t in layout.tiles], dtype=np.int64), rng=args.seed)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from mosaic2d.fileio import write_atomic
-from mosaic2d.render import encode_png, tileset_sheet
+from mosaic2d.io.files import write_atomic
+from mosaic2d.io.render import encode_png, tileset_sheet
 from mosaic2d.tilesets import GENERATORS, load_tileset, write_tiles_json
 
 from .common import check_output_file, naming, say

@@ -6,25 +6,24 @@ shape, scale, angle and centre), coverage is recomputed from the polygons
 and compared with the file's ``coverage`` and with the last stage of its
 ``stats["coverage"]``, and ``n_tiles`` is compared with the tiles present.
 A layout of real tiles (``params["fixed_size"]``) must have every tile at
-its real area and stay within its inventory (:func:`mosaic2d.fixed_size.size_problems`).
+its real area and stay within its inventory (:func:`mosaic2d.realtiles.fixed_size.size_problems`).
 
-The geometric part depends on the domain: :data:`KIND_CHECKS` maps the
-domain ``kind`` to a function, so another kind of domain (a mesh surface)
-plugs in beside ``"plane"``.
+The geometric part is the domain's own (:meth:`mosaic2d.domain.Domain.check`),
+so every kind of domain (the plane, a mesh surface) is checked by one code path.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Mapping
 
 import numpy as np
 import shapely
 
 from .errors import InputError
-from .fixed_size import size_problems
-from .layout_io import FORMAT, layout_from_dict, read_json
-from .metrics import check_layout
+from .invariants import check_layout
+from .io.layout_file import FORMAT, layout_from_dict, read_json
+from .realtiles.fixed_size import size_problems
 
 
 @dataclass(frozen=True)
@@ -60,36 +59,6 @@ class DocumentCheck:
         return text if self.ok else f"{text}: {'; '.join(self.problems)}"
 
 
-#: What a domain kind's check returns: tiles present, recomputed coverage, problems found.
-KindResult = tuple[int, float, list[str]]
-
-
-def check_plane(doc: dict, source: str, reference: Mapping[str, np.ndarray] | None = None) -> KindResult:
-    """The geometric checks of a layout on a planar domain.
-
-    Raises
-    ------
-    InputError
-        If the document is malformed, or a tile polygon is not simple (a
-        self-intersecting tile is unreadable, not merely wrong).
-    """
-    layout = layout_from_dict(doc, source)
-    report = check_layout(layout, reference)
-    if len(report.invalid):
-        k = int(report.invalid[0])
-        reason = shapely.is_valid_reason(shapely.Polygon(layout.tiles[k].polygon))
-        raise InputError(f"tile {k}: polygon is not simple ({reason})", source)
-    problems = report.problems()
-    area = doc["domain"].get("area")
-    if area is not None and not _close(area, layout.domain.area, 1e-9 * layout.domain.area):
-        problems.append(f"domain area is {layout.domain.area:.6g}, the file says {area!r}")
-    return len(layout), report.coverage, problems
-
-
-#: Domain ``kind`` -> ``check(doc, source, reference) -> (n_tiles, coverage, problems)``.
-KIND_CHECKS: dict[str, Callable[..., KindResult]] = {"plane": check_plane}
-
-
 def check_document(doc, source: str = "layout", *, tolerance: float = 1e-9,
                    reference: Mapping[str, np.ndarray] | None = None) -> DocumentCheck:
     """Check a parsed layout document (see module doc).
@@ -116,11 +85,18 @@ def check_document(doc, source: str = "layout", *, tolerance: float = 1e-9,
     domain = doc.get("domain")
     if not isinstance(domain, dict):
         raise InputError("missing or malformed field 'domain'", source)
-    kind = domain.get("kind")
-    check = KIND_CHECKS.get(kind)
-    if check is None:
-        raise InputError(f"unknown domain kind {kind!r} (known: {', '.join(KIND_CHECKS)})", source)
-    n, coverage, problems = check(doc, source, reference)
+    layout = layout_from_dict(doc, source)
+    report = check_layout(layout, reference)
+    if len(report.invalid):
+        k = int(report.invalid[0])
+        ring = np.asarray(layout.tiles[k].polygon)
+        reason = shapely.is_valid_reason(shapely.Polygon(ring)) if ring.shape[1] == 2 else "self-intersecting or not planar"
+        raise InputError(f"tile {k}: polygon is not simple ({reason})", source)
+    problems = report.problems()
+    area = domain.get("area")
+    if area is not None and not _close(area, layout.domain.area, 1e-9 * layout.domain.area):
+        problems.append(f"domain area is {layout.domain.area:.6g}, the file says {area!r}")
+    n, coverage = len(layout), report.coverage
     claimed = doc.get("coverage")
     if claimed is None:
         problems.append("no coverage claimed")

@@ -8,6 +8,7 @@ draws on stderr, library users pass nothing.
 from __future__ import annotations
 
 import sys
+import threading
 from typing import Protocol
 
 
@@ -36,31 +37,59 @@ class NullProgress:
 
 
 class TqdmProgress:
-    """One tqdm bar per stage, on stderr."""
+    """One tqdm bar per stage, on stderr, redrawn every ``heartbeat`` seconds.
 
-    def __init__(self, stream=None, disable: bool = False):
+    The redraw (from a daemon thread) keeps the elapsed time of a stage
+    moving while one of its steps runs long, so a busy run never looks hung.
+    """
+
+    def __init__(self, stream=None, disable: bool = False, heartbeat: float = 1.0):
         self._stream = stream or sys.stderr
         self._disable = disable
         self._bar = None
+        self._lock = threading.Lock()
+        self._heartbeat = heartbeat
+        self._stopped = threading.Event()
+        self._thread = None
 
     def stage(self, name, total=None):
         from tqdm import tqdm
 
-        self.close()
-        self._bar = tqdm(total=total, desc=name, file=self._stream, disable=self._disable, leave=False,
-                         dynamic_ncols=True)
+        with self._lock:
+            self._end_bar()
+            self._bar = tqdm(total=total, desc=name, file=self._stream, disable=self._disable, leave=False,
+                             dynamic_ncols=True)
+        if self._thread is None and not self._disable:
+            self._stopped.clear()
+            self._thread = threading.Thread(target=self._beat, name="progress heartbeat", daemon=True)
+            self._thread.start()
 
     def advance(self, steps=1, **info):
-        if self._bar is not None:
-            if info:
-                self._bar.set_postfix({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in info.items()},
-                                      refresh=False)
-            self._bar.update(steps)
+        with self._lock:
+            if self._bar is not None:
+                if info:
+                    self._bar.set_postfix({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in info.items()},
+                                          refresh=False)
+                self._bar.update(steps)
 
     def close(self):
+        if self._thread is not None:
+            self._stopped.set()
+            self._thread.join()
+            self._thread = None
+        with self._lock:
+            self._end_bar()
+
+    def _end_bar(self):
         if self._bar is not None:
             self._bar.close()
             self._bar = None
+
+    def _beat(self):
+        while not self._stopped.wait(self._heartbeat):
+            with self._lock:
+                if self._bar is not None:
+                    self._bar.refresh()
 
 
 def ensure(progress: Progress | None) -> Progress:

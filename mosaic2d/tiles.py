@@ -14,7 +14,14 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from .errors import GeometryError
-from .geometry import as_vertices, ccw, centroid, signed_area, simplify_ring, valid_simple_polygon
+from .geometry import (
+    as_vertices,
+    ccw,
+    centroid,
+    signed_area,
+    simplify_ring,
+    valid_simple_polygon,
+)
 
 #: Default vertex budget of a normalised tile: enough for letters and stones,
 #: small enough to keep the containment LPs cheap.

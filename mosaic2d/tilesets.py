@@ -9,16 +9,18 @@ folder (``.json``, ``.svg``, an image, or a folder of those).
 from __future__ import annotations
 
 import json
+import unicodedata
 from pathlib import Path
 
 import numpy as np
 import shapely
 from shapely.geometry import MultiPoint
 
+from .data import data_folder
 from .errors import InputError, describe
 from .geometry import outer_ring
-from .raster import IMAGE_SUFFIXES, mask_to_geometry, read_image, silhouette_mask
-from .svg_io import read_svg_polygons
+from .io.raster import IMAGE_SUFFIXES, mask_to_geometry, read_image, silhouette_mask
+from .io.svg import read_svg_polygons
 from .tiles import TileSet, make_tileset
 
 TILES_FORMAT = "mosaicist.tiles/1"
@@ -52,17 +54,49 @@ def convex(count: int = 100, seed: int = 2016) -> TileSet:
     return make_tileset(f"convex:{count}", rings)
 
 
-def letters(chars: str = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789") -> TileSet:
-    """Alphanumeric glyph outlines (Fig. 9), concave, from DejaVu Sans Bold.
+#: Font files ``letters:CHARS@FONT`` accepts.
+FONT_SUFFIXES = (".ttf", ".otf", ".ttc")
+#: Width of the bar joining an accent to its letter, in font units (the glyphs are 1 unit tall).
+ACCENT_BRIDGE = 0.04
 
-    The glyphs come from the DejaVu font bundled with matplotlib (free
-    licence); the outer contour of each glyph's largest component is kept,
-    counters (holes) and dots are dropped.
+
+def letters(chars: str = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789",
+            font: str | Path | None = None) -> TileSet:
+    """Glyph outlines (Fig. 9), concave, from DejaVu Sans Bold or the font file ``font``.
+
+    The default font is the DejaVu bundled with matplotlib (free licence).
+    The outer contour of each glyph's largest component is kept, counters
+    (holes) and the dots of i and j are dropped; the accents of a letter
+    (the combining marks of its Unicode decomposition, as in é) are joined to
+    it by a thin bar, so that é stays distinct from e.
+
+    Raises
+    ------
+    InputError
+        The font file is missing or unreadable, or has no glyph for one of
+        ``chars`` (named in the message).
     """
-    from matplotlib.font_manager import FontProperties
+    from matplotlib.font_manager import FontProperties, findfont
+    from matplotlib.ft2font import FT2Font
     from matplotlib.textpath import TextPath
 
-    prop = FontProperties(family="DejaVu Sans", weight="bold")
+    source = "letters" if font is None else str(font)
+    if font is None:
+        path = findfont(FontProperties(family="DejaVu Sans", weight="bold"), fallback_to_default=False)
+    elif not Path(font).is_file():
+        raise InputError("no such font file", source)
+    else:
+        path = str(font)
+    try:
+        face = FT2Font(path)
+    except (RuntimeError, OSError, ValueError) as exc:
+        raise InputError(f"not a readable font ({exc})", source) from None
+    missing = [ch for ch in dict.fromkeys(chars) if face.get_char_index(ord(ch)) == 0]
+    if missing:
+        raise InputError(f"the font {Path(path).name} has no glyph for {missing[0]!r} (U+{ord(missing[0]):04X})"
+                         + (f" nor {''.join(missing[1:])!r}" if len(missing) > 1 else "")
+                         + "; give a font that has it as letters:CHARS@FONT.ttf", source)
+    prop = FontProperties(fname=path)
     rings = []
     for ch in chars:
         geom = None
@@ -72,8 +106,30 @@ def letters(chars: str = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz01
             poly = shapely.make_valid(shapely.Polygon(ring))
             geom = poly if geom is None else shapely.symmetric_difference(geom, poly)
         if geom is not None and geom.area > 0:
-            rings.append((f"glyph-{ch}", outer_ring(geom, ch)))
+            rings.append((f"glyph-{ch}", outer_ring(_with_accents(geom, ch), ch)))
     return make_tileset("letters", rings)
+
+
+def _with_accents(geom, ch: str):
+    """``geom`` with its smaller components bridged to the largest if ``ch`` carries combining marks."""
+    if not any(unicodedata.combining(c) for c in unicodedata.normalize("NFD", ch)):
+        return geom
+    parts = sorted(shapely.get_parts(shapely.make_valid(geom)), key=lambda g: -g.area)
+    body = parts[0]
+    for part in parts[1:]:
+        bar = shapely.shortest_line(body, part).buffer(ACCENT_BRIDGE / 2)
+        body = shapely.union_all([body, bar, part])
+    return body
+
+
+def _letters(arg: str | None) -> TileSet:
+    """``letters``, ``letters:CHARS`` or ``letters:CHARS@FONT`` (a font file)."""
+    if not arg:
+        return letters()
+    chars, at, font = arg.rpartition("@")
+    if at and chars and Path(font).suffix.lower() in FONT_SUFFIXES:
+        return letters(chars, font)
+    return letters(arg)
 
 
 def stones(photo: str | Path | None = None, count: int = 60) -> TileSet:
@@ -207,7 +263,7 @@ def write_tiles_json(tileset: TileSet) -> str:
 #: Generator name -> (function taking the optional spec argument, help text).
 GENERATORS = {
     "convex": (lambda arg: convex(int(arg)) if arg else convex(), "random convex polygons [:COUNT] (Fig. 7a)"),
-    "letters": (lambda arg: letters(arg) if arg else letters(), "alphanumeric glyphs [:CHARS] (Fig. 9)"),
+    "letters": (_letters, "alphanumeric glyphs [:CHARS[@FONT.ttf]] (Fig. 9)"),
     "stones": (lambda arg: stones(arg) if arg else stones(), "stones segmented from a photo [:PHOTO] (Fig. 7f-g)"),
     "clipart": (lambda arg: clipart(arg or _default_clipart()), "silhouettes from a folder [:FOLDER]"),
     "uniform": (lambda arg: uniform(arg) if arg else uniform(), "one shape repeated [:SPEC] (Fig. 6a)"),
@@ -215,14 +271,10 @@ GENERATORS = {
 
 
 def _default_clipart() -> Path:
-    for base in (Path.cwd(), *Path.cwd().parents, Path(__file__).resolve().parents[1]):
-        candidate = base / "shared" / "data" / "clipart"
-        if candidate.is_dir():
-            return candidate
-        candidate = base.parent / "shared" / "data" / "clipart"
-        if candidate.is_dir():
-            return candidate
-    raise InputError("no clip-art folder found; give one as clipart:FOLDER", "clipart")
+    folder = data_folder()
+    if folder is None or not (folder / "clipart").is_dir():
+        raise InputError("no clip-art folder found; give one as clipart:FOLDER", "clipart")
+    return folder / "clipart"
 
 
 def load_tileset(spec: str) -> TileSet:

@@ -3,7 +3,7 @@
 The engine wraps its stages (partition, containment, verification,
 combinatorics, ...) in ``with timer("name"):``; nested stages are charged
 to the innermost one only, so the stage seconds add up to the time spent
-inside any stage (``mosaicist bench`` reports them beside coverage).
+inside any stage (``mosaicist compare`` reports them beside coverage).
 """
 
 from __future__ import annotations

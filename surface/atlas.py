@@ -247,16 +247,3 @@ def cv_fixed(pixels) -> np.ndarray:
     half a pixel is taken off to sample at pixel centres.
     """
     return np.rint((np.asarray(pixels) - 0.5) * (1 << SHIFT)).astype(np.int32)
-
-
-
-def texture_at(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
-    """The colour a textured mesh shows at the surface point closest to each of ``points``, ``(n, 3) int``.
-
-    As any 3D tool that loads the file would show it (:func:`surface.colour.point_colours`).
-    """
-    from .colour import point_colours
-
-    if not isinstance(mesh.visual, trimesh.visual.TextureVisuals) or mesh.visual.uv is None:
-        raise ValueError("the mesh has no texture")
-    return np.rint(point_colours(mesh, points)).astype(int)

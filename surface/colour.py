@@ -9,8 +9,9 @@ here every tile gets one colour from one of three sources:
   (`projected_colours`), like a slide projector through the object: the
   image covers the mesh's silhouette bounding box and each tile takes the
   mean colour of the pixels its projected outline covers;
-- a palette (`palette_colours`): each tile a palette colour drawn at
-  random, with the small per-tile brightness variation of real tesserae.
+- a palette (`palette_colours`): each tile the palette colour of its shape,
+  or one drawn at random (`random_palette_colours`), with the small
+  per-tile brightness variation of real tesserae.
 """
 
 from __future__ import annotations
@@ -22,15 +23,21 @@ import numpy as np
 import trimesh
 
 from mosaic2d.errors import InputError
-from mosaic2d.render import parse_color
+from mosaic2d.io.render import parse_color
+from mosaic2d.picture.colour import colour_means
 
 from .atlas import SHIFT, cv_fixed
-from .export import STONE_PALETTE, tile_colours
 from .mesh import closest_point
 from .render import view_axes
 
+#: Warm and cool stone tones: marble, sandstone, slate, terracotta, jade, ochre...
+STONE_PALETTE = np.array([
+    (222, 214, 200), (196, 160, 120), (120, 128, 138), (176, 96, 72), (112, 150, 128),
+    (200, 168, 88), (150, 120, 150), (92, 112, 150), (230, 190, 170), (150, 160, 100),
+], dtype=np.uint8)
+
 #: Named palettes for ``--palette``.
-PALETTES = {"stone": STONE_PALETTE.astype(np.uint8)}
+PALETTES = {"stone": STONE_PALETTE}
 
 
 def parse_palette(spec: str, source: str = "--palette") -> np.ndarray:
@@ -50,20 +57,35 @@ def parse_palette(spec: str, source: str = "--palette") -> np.ndarray:
                          source) from None
 
 
-def palette_colours(n: int, palette, rng=None, *, variation: float = 0.08) -> np.ndarray:
-    """``n`` colours, each a random palette entry with a per-tile brightness jitter, ``(n, 3) uint8``.
+def palette_colours(entries, palette=STONE_PALETTE, rng=None, *, variation: float = 0.08) -> np.ndarray:
+    """One colour per tile: palette entry ``entries[i] mod p``, with a little per-tile brightness jitter.
 
     Parameters
     ----------
-    n : int
+    entries : (t,) int
+        The palette entry of every tile: its shape (meta-object) index, or a
+        random draw (:func:`random_palette_colours`).
     palette : (p, 3) uint8
+        Default :data:`STONE_PALETTE`.
     rng : int, numpy.random.Generator or None
     variation : float
         Relative brightness jitter (uniform in ``1 +- variation``).
+
+    Returns
+    -------
+    (t, 3) uint8
     """
+    entries = np.asarray(entries, dtype=np.int64).ravel()
     rng = np.random.default_rng(rng)
-    palette = np.asarray(palette).reshape(-1, 3)
-    return tile_colours(rng.integers(len(palette), size=int(n)), rng, palette, variation=variation)
+    palette = np.asarray(palette, dtype=np.float64).reshape(-1, 3)
+    jitter = 1.0 + rng.uniform(-variation, variation, size=(len(entries), 1))
+    return np.clip(np.rint(palette[entries % len(palette)] * jitter), 0, 255).astype(np.uint8)
+
+
+def random_palette_colours(n: int, palette, rng=None, *, variation: float = 0.08) -> np.ndarray:
+    """``n`` colours, each a random palette entry (:func:`palette_colours`), ``(n, 3) uint8``."""
+    rng = np.random.default_rng(rng)
+    return palette_colours(rng.integers(len(palette), size=int(n)), palette, rng, variation=variation)
 
 
 def parse_view(text: str, source: str = "--view") -> tuple[float, float]:
@@ -120,7 +142,7 @@ def mesh_colours(mesh: trimesh.Trimesh, tiles) -> np.ndarray:
         The mean colour over `tile_samples`.
     """
     points, owner = tile_samples(tiles)
-    return _means(point_colours(mesh, points), owner, len(tiles))
+    return colour_means(point_colours(mesh, points), owner, len(tiles)).astype(np.uint8)
 
 
 def point_colours(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
@@ -195,24 +217,27 @@ def projected_colours(image, tiles, vertices, view) -> np.ndarray:
         p = np.asarray(points, dtype=np.float64)
         return np.stack([(p @ right - middle[0]) * scale + 0.5 * w, (middle[1] - p @ up) * scale + 0.5 * h], axis=-1)
 
-    colours = np.zeros((len(tiles), 3), np.uint8)
+    inside, owner, centre = [], [], np.zeros((len(tiles), 3))
     for k, ring in enumerate(tiles):
         outline = pixels(ring)
         x0, y0 = np.clip(np.floor(outline.min(axis=0)).astype(int), 0, [w - 1, h - 1])
         x1, y1 = np.clip(np.ceil(outline.max(axis=0)).astype(int) + 1, 1, [w, h])
         mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
         cv2.fillPoly(mask, [cv_fixed(outline - [x0, y0])], 1, shift=SHIFT)
-        inside = image[y0:y1, x0:x1][mask > 0]
-        if len(inside):
-            colours[k] = np.rint(inside.reshape(-1, 3).mean(axis=0))
-        else:
-            cx, cy = np.clip(pixels(np.mean(ring, axis=0)).astype(int), 0, [w - 1, h - 1])
-            colours[k] = image[cy, cx, :3]
-    return colours
+        inside.append(image[y0:y1, x0:x1, :3][mask > 0].reshape(-1, 3))
+        owner.append(np.full(len(inside[-1]), k))
+        cx, cy = np.clip(pixels(np.mean(ring, axis=0)).astype(int), 0, [w - 1, h - 1])
+        centre[k] = image[cy, cx, :3]
+    if not tiles:
+        return np.zeros((0, 3), np.uint8)
+    return colour_means(np.concatenate(inside), np.concatenate(owner), len(tiles), fallback=centre).astype(np.uint8)
 
 
-def _means(rgb, owner, n: int) -> np.ndarray:
-    """Mean colour per owner, ``(n, 3) uint8``."""
-    counts = np.maximum(np.bincount(owner, minlength=n), 1)
-    total = np.stack([np.bincount(owner, weights=rgb[:, c], minlength=n) for c in range(3)], axis=1)
-    return np.clip(np.rint(total / counts[:, None]), 0, 255).astype(np.uint8)
+def texture_at(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """The colour a textured mesh shows at the surface point closest to each of ``points``, ``(n, 3) int``.
+
+    As any 3D tool that loads the file would show it (:func:`point_colours`).
+    """
+    if not isinstance(mesh.visual, trimesh.visual.TextureVisuals) or mesh.visual.uv is None:
+        raise ValueError("the mesh has no texture")
+    return np.rint(point_colours(mesh, points)).astype(int)

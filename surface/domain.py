@@ -15,9 +15,10 @@ protocol, so the planar engine packs a surface unchanged:
 - moved centres are put back on the surface and their direction is carried
   into the new tangent plane by the chart's inverse projection
   (Algorithm 2, line 14: "align the tiles with the tangent planes");
-- two tiles are checked for overlap in the plane of their mean normal (a
-  chart the pair shares), and a tile may not cross a barrier: an open
-  boundary or a sharp feature curve, a two-sided barrier (section 5.3).
+- two tiles are checked for collision exactly in 3D
+  (:mod:`surface.collision`: crossing, covering, stacked in a slab), and a
+  tile may not cross a barrier: an open boundary or a sharp feature curve,
+  a two-sided barrier (section 5.3).
 
 Notes
 -----
@@ -41,15 +42,18 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from mosaic2d.domain import Chart
+from mosaic2d.errors import InputError
 from mosaic2d.geometry import polygon_area, transform_rings
+from mosaic2d.invariants import LayoutCheck, pose_mismatches
 from mosaic2d.layout import PlacedTile
-from mosaic2d.metrics import AREA_TOLERANCE, LayoutCheck, pose_mismatches
 
 from .barriers import barrier_segments, sample_segments
+from .collision import collisions
 from .directions import AXIS_1, AXIS_2, direction_field, field_angles, tangent_frames
-from .mesh import closest_point, interpolate, load_mesh, smooth_normals, vertex_normals
+from .mesh import closest_point, interpolate, load_mesh, refined, smooth_normals, vertex_normals
 from .sampling import initial_points
 from .sizing import desired_tile_size
+
 
 @dataclass(frozen=True)
 class TangentPolygons:
@@ -89,6 +93,12 @@ class TangentPolygons:
     def outlines(self) -> np.ndarray:
         """Every outline as a shapely polygon in its tile frame, ``(n,)``."""
         return shapely.polygons(self.padded)
+
+    def take(self, index) -> "TangentPolygons":
+        """The tiles ``index`` (a boolean mask or indices) alone."""
+        index = np.flatnonzero(index) if np.asarray(index).dtype == bool else np.asarray(index, dtype=int)
+        return TangentPolygons([self.local[k] for k in index], self.centers[index], self.normals[index], self.u[index],
+                               self.v[index], self.radius[index])
 
     def rings(self) -> list[np.ndarray]:
         """Each outline in 3D, ``(k, 3)``, counter-clockwise seen from its normal."""
@@ -149,7 +159,6 @@ class SurfaceDomain:
         # scale so that n tiles placed with density ~ dts^-2 cover the area: size = dts * sqrt(Z / area)
         z = float(np.sum(mesh.area_faces * (dts[mesh.faces] ** -2.0).mean(axis=1)))
         self.vertex_size = dts * np.sqrt(z / self.area)
-        self._face_tree = cKDTree(mesh.triangles_center)
         if self.orient not in ("free", "principal"):
             raise ValueError(f"orient must be 'free' or 'principal', got {self.orient!r}")
         self.fixes_angles = self.orient == "principal"
@@ -271,8 +280,30 @@ class SurfaceDomain:
         return TangentPolygons(np.split(pts, cuts), centers, normals, u, v, radius)
 
     def conflicts(self, polygons: TangentPolygons) -> tuple[np.ndarray, np.ndarray]:
-        """Overlapping pairs (checked in the plane of the pair's mean normal) and barrier-crossing tiles."""
-        return self._overlaps(polygons), self._crossing(polygons)
+        """Colliding pairs in 3D (:func:`surface.collision.collisions`) and barrier-crossing tiles.
+
+        Both verdicts depend on a tile's own geometry (and its partner's)
+        alone, so a call repeats only the tests of tiles whose geometry
+        differs from the previous call's tile of the same index: the engine's
+        verification asks again after pulling a few tiles back.
+        """
+        tp = polygons
+        sig = np.hstack([tp.centers, tp.normals, tp.u, tp.padded.reshape(len(tp), -1)]) if len(tp) else np.empty((0, 0))
+        last = self._cache.get("conflicts")
+        if last is None or last[0].shape != sig.shape:
+            pairs = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, oriented=self.orientable)
+            outside = self._crossing(tp)
+        else:
+            changed = (last[0] != sig).any(axis=1)
+            kept = last[1][~changed[last[1]].any(axis=1)]
+            fresh = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, among=changed,
+                               oriented=self.orientable)
+            pairs = np.concatenate([kept, fresh]) if len(fresh) else kept
+            pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+            outside = np.union1d(last[2][~changed[last[2]]], np.flatnonzero(changed)[self._crossing(tp.take(changed))]) \
+                if changed.any() else last[2]
+        self._cache["conflicts"] = (sig, pairs, outside)
+        return pairs, outside
 
     def blend(self, centers, angles, new_centers, new_angles, t):
         n0, u0 = self.directions(centers, angles)
@@ -290,8 +321,9 @@ class SurfaceDomain:
         """Independent check of a surface layout's tiles, from their stored geometry alone.
 
         Each tile must be a simple planar polygon whose centre lies on the mesh
-        and whose plane is tangent there; no two tiles overlap in the plane of
-        their mean normal, and none crosses a barrier (:meth:`conflicts`). The
+        and whose plane is tangent there; no two tiles collide in 3D
+        (:func:`surface.collision.collisions`), and none crosses a barrier
+        (:meth:`conflicts`). The
         outline's in-plane axes are taken from the polygon itself, so nothing
         the engine computed is trusted. Coverage is the polygons' area over the
         mesh area. ``reference`` (meta-object vertices by shape name) makes the
@@ -323,10 +355,41 @@ class SurfaceDomain:
                   for t, r, c, a, b in zip(tiles, rings, centers, axis, side)]
         return LayoutCheck(pairs, outside, np.flatnonzero(~(flat & simple)), coverage, pose_mismatches(planar, reference))
 
+    @classmethod
+    def from_json(cls, doc: dict, source: str) -> SurfaceDomain:
+        """The domain of a layout file's ``domain`` entry (the ``surface`` kind's reader).
+
+        The mesh is the ``mesh`` path as the run was given it, looked up as
+        given and then beside the layout file.
+        """
+        mesh = doc.get("mesh")
+        if not isinstance(mesh, str):
+            raise InputError("surface domain needs a 'mesh' path", source)
+        path = Path(mesh)
+        if not path.is_file() and (Path(source).parent / mesh).is_file():
+            path = Path(source).parent / mesh
+        angle = doc.get("feature_angle", 60.0)
+        if isinstance(angle, bool) or not isinstance(angle, (int, float)):
+            raise InputError("field 'feature_angle' must be a number", source)
+        orient, symmetry = doc.get("orient", "free"), doc.get("symmetry", 4)
+        if orient not in ("free", "principal") or symmetry not in (2, 4):
+            raise InputError("fields 'orient' and 'symmetry' must be free|principal and 2|4", source)
+        part, max_edge = doc.get("part", 0), doc.get("max_edge")
+        if isinstance(part, bool) or not isinstance(part, int) or part < 0:
+            raise InputError("field 'part' must be a whole number >= 0", source)
+        if max_edge is not None and (isinstance(max_edge, bool) or not isinstance(max_edge, (int, float))
+                                     or not max_edge > 0):
+            raise InputError("field 'max_edge' must be a positive number", source)
+        domain = load_surface(path, part=part, max_edge=max_edge, feature_angle=float(angle),
+                              adaptive=bool(doc.get("adaptive", True)), orient=orient, symmetry=int(symmetry))
+        domain.name = mesh
+        return domain
+
     def to_json(self) -> dict:
         """The ``domain`` entry of a layout file."""
+        loading = {k: self.mesh.metadata[k] for k in ("part", "max_edge") if k in self.mesh.metadata}
         return {"kind": "surface", "mesh": self.name, "area": self.area, "feature_angle": self.feature_angle,
-                "adaptive": self.adaptive, "orient": self.orient, "symmetry": self.symmetry}
+                "adaptive": self.adaptive, "orient": self.orient, "symmetry": self.symmetry, **loading}
 
     # -- internals -------------------------------------------------------------
     def _facing(self, cosine: np.ndarray) -> np.ndarray:
@@ -437,38 +500,6 @@ class SurfaceDomain:
 
         return region
 
-    def _overlaps(self, tp: TangentPolygons) -> np.ndarray:
-        n = len(tp)
-        if n < 2:
-            return np.empty((0, 2), dtype=int)
-        pairs = cKDTree(tp.centers).query_pairs(2.0 * float(tp.radius.max()), output_type="ndarray")
-        if len(pairs) == 0:
-            return np.empty((0, 2), dtype=int)
-        i, j = pairs[:, 0], pairs[:, 1]
-        d = np.linalg.norm(tp.centers[i] - tp.centers[j], axis=1)
-        cos = np.einsum("ij,ij->i", tp.normals[i], tp.normals[j])
-        keep = (d < tp.radius[i] + tp.radius[j]) & self._facing(cos)
-        i, j, cos = i[keep], j[keep], cos[keep]
-        sign = np.where(cos < 0, -1.0, 1.0)[:, None]  # a non-orientable mesh may flip a neighbour's normal
-        m = _unit(tp.normals[i] + sign * tp.normals[j])
-        flat = tp.padded
-        xyz = tp.centers[:, None] + flat[..., :1] * tp.u[:, None] + flat[..., 1:] * tp.v[:, None]  # (n, k, 3)
-        # separated along the centre line in the pair plane: disjoint there, no polygon needed
-        d = tp.centers[j] - tp.centers[i]
-        d = _unit(d - np.einsum("ij,ij->i", d, m)[:, None] * m)
-        apart = np.einsum("pkj,pj->pk", xyz[i], d).max(axis=1) < np.einsum("pkj,pj->pk", xyz[j], d).min(axis=1)
-        i, j, m = i[~apart], j[~apart], m[~apart]
-        g1 = _unit(tp.u[i] - np.einsum("ij,ij->i", tp.u[i], m)[:, None] * m)
-        g2 = np.cross(m, g1)
-        polys = [shapely.polygons(np.stack([np.einsum("pkj,pj->pk", xyz[side], g1),
-                                            np.einsum("pkj,pj->pk", xyz[side], g2)], axis=-1))
-                 for side in (i, j)]
-        hit = shapely.intersects(polys[0], polys[1])
-        area = np.zeros(len(i))
-        area[hit] = shapely.area(shapely.intersection(polys[0][hit], polys[1][hit]))
-        bad = area > AREA_TOLERANCE * float(shapely.area(tp.outlines).mean())
-        return np.c_[i[bad], j[bad]]
-
     def _crossing(self, tp: TangentPolygons) -> np.ndarray:
         """Tiles whose outline crosses a barrier segment projected onto the tile's plane."""
         if self._segment_tree is None or len(tp) == 0:
@@ -516,6 +547,11 @@ def _lift(d: np.ndarray, n: np.ndarray, nc: np.ndarray) -> np.ndarray:
     return d - (np.einsum("ij,ij->i", d, n) / np.einsum("ij,ij->i", n, nc))[:, None] * nc
 
 
-def load_surface(path: str | Path, **options) -> SurfaceDomain:
-    """:class:`SurfaceDomain` of a mesh file (OBJ, PLY, OFF, STL, GLB); ``options`` as the class."""
-    return SurfaceDomain(load_mesh(path), name=str(path), **options)
+def load_surface(path: str | Path, part: int | None = 0, max_edge: float | None = None, **options) -> SurfaceDomain:
+    """:class:`SurfaceDomain` of a mesh file (OBJ, PLY, OFF, STL, GLB); ``options`` as the class.
+
+    ``part`` as :func:`~surface.mesh.load_mesh`; ``max_edge`` refines the mesh
+    (:func:`~surface.mesh.refined`), as the layout's ``domain`` entry records.
+    """
+    mesh = load_mesh(path, part)
+    return SurfaceDomain(mesh if max_edge is None else refined(mesh, max_edge), name=str(path), **options)

@@ -9,44 +9,12 @@ import numpy as np
 import trimesh
 from PIL import Image
 
-from mosaic2d.fileio import write_atomic
+from mosaic2d.io.files import write_atomic
 
 from .atlas import Atlas
 from .tilemesh import tile_slabs
 
 BASE_GREY = (160, 160, 160)
-
-# warm and cool stone tones: marble, sandstone, slate, terracotta, jade, ochre...
-STONE_PALETTE = np.array([
-    (222, 214, 200), (196, 160, 120), (120, 128, 138), (176, 96, 72), (112, 150, 128),
-    (200, 168, 88), (150, 120, 150), (92, 112, 150), (230, 190, 170), (150, 160, 100),
-], dtype=np.float64)
-
-
-def tile_colours(shapes, rng=None, palette=None, *, variation: float = 0.08) -> np.ndarray:
-    """One colour per tile: the palette colour of its shape, with a little per-tile variation.
-
-    Parameters
-    ----------
-    shapes : (t,) int
-        Shape (meta-object) index of every tile.
-    rng : int, numpy.random.Generator or None
-    palette : (p, 3) uint8, optional
-        Default `STONE_PALETTE`; shape ``s`` takes colour ``s mod p``.
-    variation : float
-        Relative brightness jitter per tile (uniform in ``1 +- variation``).
-
-    Returns
-    -------
-    (t, 3) uint8
-    """
-    shapes = np.asarray(shapes, dtype=np.int64).ravel()
-    rng = np.random.default_rng(rng)
-    palette = STONE_PALETTE if palette is None else np.asarray(palette, dtype=np.float64).reshape(-1, 3)
-    base = palette[shapes % len(palette)]
-    jitter = 1.0 + rng.uniform(-variation, variation, size=(len(shapes), 1))
-    return np.clip(np.rint(base * jitter), 0, 255).astype(np.uint8)
-
 
 def mosaic_scene(mesh: trimesh.Trimesh, tiles, normals, colours, *, thickness: float | None = None,
                  lift: float | None = None) -> trimesh.Scene:
@@ -83,7 +51,7 @@ def write_glb(path: str | os.PathLike, mesh: trimesh.Trimesh, tiles, normals, co
     colours : (t, 3) uint8
     thickness, lift : float, optional
         Slab thickness and its gap above the tile plane; default 6% and 1% of
-        the mean tile size.
+        each tile's own size (:func:`surface.tilemesh.tile_slabs`).
     """
     scene = mosaic_scene(mesh, tiles, normals, colours, thickness=thickness, lift=lift)
     return write_atomic(path, scene.export(file_type="glb"))

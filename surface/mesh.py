@@ -12,11 +12,11 @@ import os
 import warnings
 from pathlib import Path
 
+import igl
 import numpy as np
 import trimesh
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from mosaic2d.errors import InputError
 
@@ -25,7 +25,7 @@ from .barriers import boundary_loops, directed_edges, edge_use
 FORMATS = ("obj", "ply", "off", "stl", "glb", "gltf")
 
 
-def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
+def load_mesh(path: str | os.PathLike, part: int | None = 0) -> trimesh.Trimesh:
     """Read and clean a triangle mesh: OBJ, PLY, OFF, STL, GLB or GLTF.
 
     Cleaning: vertices at the same position are merged (so the UV seams of
@@ -33,23 +33,29 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
     dropped with one warning, unreferenced vertices are dropped, and every
     orientable component is given a consistent winding (closed ones facing
     outward, positive volume; open ones as most of their faces were).  A GLB/GLTF scene is concatenated into one
-    mesh.  Several components, non-manifold edges and non-orientable
-    surfaces are kept; see `mesh_report`.
+    mesh.  Non-manifold edges (kept, with a warning giving their count) and
+    non-orientable surfaces are kept; see `mesh_report`.
 
     Parameters
     ----------
     path : str or path-like
+    part : int or None
+        Which connected part (faces linked through shared edges) to keep: 0
+        every part, ``k >= 1`` the k-th largest by area, None the largest,
+        with a warning if there are several (a scene of several objects).
 
     Returns
     -------
     trimesh.Trimesh
-        With ``metadata["dropped_faces"]`` (int) and ``metadata["source"]``.
+        With ``metadata["dropped_faces"]`` (int), ``metadata["source"]`` and,
+        when one of several parts was kept, ``metadata["part"]`` (its rank).
 
     Raises
     ------
     InputError
         Missing file or a folder, unknown format, not a mesh (garbage, a point
-        cloud, a truncated file), no faces, non-finite coordinates, zero area.
+        cloud, a truncated file), no faces, non-finite coordinates, zero area,
+        a ``part`` the mesh does not have.
     """
     path = Path(path)
     source = str(path)
@@ -90,10 +96,65 @@ def load_mesh(path: str | os.PathLike) -> trimesh.Trimesh:
         warnings.warn(f"{source}: dropped {dropped} degenerate or duplicate face(s)", stacklevel=2)
         mesh.update_faces(keep)
     mesh.remove_unreferenced_vertices()
+    mesh, rank = _part(mesh, part, source)
     mesh = trimesh.Trimesh(mesh.vertices.copy(), _oriented(mesh.vertices, mesh.faces), process=False)
+    nonmanifold = int((edge_use(mesh.faces)[1] > 2).sum())
+    if nonmanifold:
+        warnings.warn(f"{source}: {nonmanifold} non-manifold edge(s) (each shared by more than two faces); "
+                      "packed as they are", stacklevel=2)
     mesh.metadata["dropped_faces"] = dropped
     mesh.metadata["source"] = source
+    if rank:
+        mesh.metadata["part"] = rank
     return mesh
+
+
+def face_components(faces: np.ndarray) -> np.ndarray:
+    """Connected-part label of every face (faces linked through shared edges), ``(F,) int``."""
+    _, owner, edge, unique = directed_edges(faces)
+    order = np.argsort(edge, kind="stable")
+    same = edge[order][1:] == edge[order][:-1]  # consecutive uses of one edge link their faces
+    a, b = owner[order][1:][same], owner[order][:-1][same]
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(faces), len(faces)))
+    return connected_components(graph, directed=False)[1]
+
+
+def _part(mesh: trimesh.Trimesh, part: int | None, source: str) -> tuple[trimesh.Trimesh, int]:
+    """The connected part ``load_mesh`` keeps, and its rank by area (0: the whole mesh)."""
+    label = face_components(np.asarray(mesh.faces))
+    count = int(label.max()) + 1
+    if part == 0 or count == 1:
+        if part is not None and part > 1:
+            raise InputError(f"--part {part}: the mesh is one part", source)
+        return mesh, 0
+    if part is not None and part > count:
+        raise InputError(f"--part {part}: the mesh has {count} parts", source)
+    area = np.bincount(label, weights=mesh.area_faces)
+    rank = part or 1
+    pick = np.argsort(-area, kind="stable")[rank - 1]
+    if part is None:
+        warnings.warn(f"{source}: {count} separate parts; packing the largest ({100 * area[pick] / area.sum():.1f}% "
+                      "of the area; --part K packs the K-th largest, --part 0 all of them)", stacklevel=3)
+    kept = trimesh.Trimesh(mesh.vertices, np.asarray(mesh.faces)[label == pick], process=False)
+    kept.remove_unreferenced_vertices()
+    return kept, rank
+
+
+def refined(mesh: trimesh.Trimesh, max_edge: float) -> trimesh.Trimesh:
+    """``mesh`` with every triangle split (in four, repeatedly) until no edge is longer than ``max_edge``.
+
+    The surface is unchanged (the new vertices are edge midpoints), so a
+    coarse mesh offers the engine closest points, charts and sizes at the
+    tile scale. Returns ``mesh`` itself if no edge is longer; otherwise a
+    new mesh with ``metadata["max_edge"]``.
+    """
+    if not mesh.edges_unique_length.max() > max_edge:
+        return mesh
+    vertices, faces = trimesh.remesh.subdivide_to_size(mesh.vertices, mesh.faces, max_edge=max_edge, max_iter=20)
+    fine = trimesh.Trimesh(vertices, faces, process=False)
+    fine.merge_vertices()  # subdivide_to_size returns a triangle soup; shared midpoints are equal
+    fine.metadata.update(mesh.metadata, max_edge=float(max_edge))
+    return fine
 
 
 def _triangles_of(loaded, source: str) -> tuple[np.ndarray, np.ndarray]:
@@ -177,13 +238,9 @@ def mesh_report(mesh: trimesh.Trimesh) -> dict:
         two faces), ``area``, ``dropped_faces`` (by `load_mesh`).
     """
     faces = np.asarray(mesh.faces)
-    _, owner, edge, unique = directed_edges(faces)
+    _, _, edge, unique = directed_edges(faces)
     count = np.bincount(edge, minlength=len(unique))
-    order = np.argsort(edge, kind="stable")
-    same = edge[order][1:] == edge[order][:-1]  # consecutive uses of one edge link their faces
-    a, b = owner[order][1:][same], owner[order][:-1][same]
-    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(faces), len(faces)))
-    components, _ = connected_components(graph, directed=False)
+    components = int(face_components(faces).max()) + 1
     kept, flipped = _orientation_labels(faces)
     return {
         "vertices": int(len(mesh.vertices)),
@@ -208,30 +265,26 @@ def cached(mesh: trimesh.Trimesh, key: str, compute):
     return mesh._cache.cache[key]
 
 
-def _face_radius(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
-    """Face centroids ``(F, 3)`` and the largest centroid-to-corner distance ``(F,)``."""
-    tri = mesh.triangles
-    centroid = tri.mean(axis=1)
-    radius = np.linalg.norm(tri - centroid[:, None], axis=2).max(axis=1)
-    return centroid, radius
+def _aabb(mesh: trimesh.Trimesh):
+    """libigl's bounding-volume hierarchy of the faces, with the arrays it was built on."""
+    vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    tree = igl.AABB()
+    tree.init(vertices, faces)
+    return tree, vertices, faces
 
 
-def closest_point(mesh: trimesh.Trimesh, points, k: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Closest point on the mesh for many query points, exact and vectorised.
+def closest_point(mesh: trimesh.Trimesh, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closest point on the mesh for many query points, exact.
 
-    The ``k`` faces with the nearest centroids are tested first.  A query is
-    certified when its best distance ``d`` is at most ``r_k - R`` (``r_k``: the
-    distance to its k-th nearest centroid, ``R``: the largest face radius), since
-    no other face can then be closer.  The remaining queries test every face
-    whose centroid is within ``d + R``.  The result equals
+    A query descends libigl's axis-aligned bounding-box tree of the faces
+    (built once per mesh). The result equals
     `trimesh.proximity.closest_point` up to ties.
 
     Parameters
     ----------
     mesh : trimesh.Trimesh
     points : (n, 3) float
-    k : int
-        Candidate faces per query in the first pass.
 
     Returns
     -------
@@ -240,44 +293,17 @@ def closest_point(mesh: trimesh.Trimesh, points, k: int = 8) -> tuple[np.ndarray
     bary : (n, 3) float
         Barycentric coordinates of ``closest`` in ``face`` (non-negative, sum 1).
     """
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    centroid, radius = cached(mesh, "surface_centroid_radius", _face_radius)
-    tree = cached(mesh, "surface_centroid_tree", lambda m: cKDTree(centroid))
-    n = len(points)
-    k = min(k, len(centroid))
-    dist, cand = tree.query(points, k=k)
-    dist, cand = dist.reshape(n, k), cand.reshape(n, k)
-    query = np.repeat(np.arange(n), k)
-    best_d, best_f, best_p = _best_of(mesh, points, query, cand.ravel(), n)
-    unsure = np.flatnonzero(best_d > dist[:, -1] - radius.max())
-    if len(unsure):
-        balls = tree.query_ball_point(points[unsure], best_d[unsure] + radius.max())
-        sizes = np.array([len(b) for b in balls])
-        q = np.repeat(unsure, sizes)
-        f = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])
-        d2, f2, p2 = _best_of(mesh, points, q, f, n)
-        better = d2 < best_d
-        best_d[better], best_f[better], best_p[better] = d2[better], f2[better], p2[better]
-    tri = mesh.triangles[best_f]
-    bary = trimesh.triangles.points_to_barycentric(tri, best_p)
+    points = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+    if len(points) == 0:
+        return np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty((0, 3))
+    tree, vertices, faces = cached(mesh, "surface_aabb", _aabb)
+    _, face, closest = tree.squared_distance(vertices, faces, points)
+    face = np.asarray(face, dtype=np.int64).ravel()
+    closest = np.asarray(closest, dtype=np.float64).reshape(-1, 3)
+    bary = trimesh.triangles.points_to_barycentric(mesh.triangles[face], closest)
     bary = np.clip(np.nan_to_num(bary, nan=1.0 / 3.0), 0.0, None)
     bary /= bary.sum(axis=1, keepdims=True)
-    return best_p, best_f, bary
-
-
-def _best_of(mesh, points, query, faces, n) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per query, the nearest of its (query, face) candidate pairs."""
-    p = trimesh.triangles.closest_point(mesh.triangles[faces], points[query])
-    d = np.linalg.norm(p - points[query], axis=1)
-    order = np.lexsort((d, query))
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = query[order][1:] != query[order][:-1]
-    pick = order[first]
-    best_d = np.full(n, np.inf)
-    best_f = np.zeros(n, dtype=np.int64)
-    best_p = np.zeros((n, 3))
-    best_d[query[pick]], best_f[query[pick]], best_p[query[pick]] = d[pick], faces[pick], p[pick]
-    return best_d, best_f, best_p
+    return closest, face, bary
 
 
 def interpolate(mesh: trimesh.Trimesh, values, face, bary) -> np.ndarray:

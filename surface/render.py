@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 import trimesh
 
-from mosaic2d.render import write_png as _write_rgb_png
+from mosaic2d.io.render import write_png as _write_rgb_png
 
 from .mesh import vertex_normals
 from .tilemesh import tile_slabs
@@ -291,7 +291,7 @@ def _box_size(extent: np.ndarray) -> np.ndarray:
 
 
 def write_png(path: str | os.PathLike, image) -> Path:
-    """Write an ``(H, W, 3) uint8`` RGB image as PNG, atomically (`mosaic2d.render.write_png`)."""
+    """Write an ``(H, W, 3) uint8`` RGB image as PNG, atomically (`mosaic2d.io.render.write_png`)."""
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
         raise ValueError(f"image must be (H, W, 3) uint8, got {image.shape} {image.dtype}")

@@ -79,7 +79,7 @@ def initial_points(mesh: trimesh.Trimesh, n: int, density=None, rng=None, *, sam
     Notes
     -----
     The paper uses the blue-noise sampler of its reference [33].  Lloyd on
-    one fixed set of samples (`mosaic2d.sampling.blue_noise`) stalls in a
+    one fixed set of samples (`mosaic2d.engine.sampling.blue_noise`) stalls in a
     local optimum of that discrete set (on the bunny, n = 2,000: 5th-percentile
     neighbour distance 0.56 of the ideal spacing against 0.74 here); fresh
     samples each iteration avoid that.  Cells are Euclidean Voronoi cells of

@@ -1,4 +1,4 @@
-"""Placement sheets of surface mosaics: the tiles unfolded chart by chart (`mosaic2d.placement_sheet`).
+"""Placement sheets of surface mosaics: the tiles unfolded chart by chart (`mosaic2d.realtiles.sheet`).
 
 The surface's tiles are grouped into the charts the engine works in
 (bounded normal spread, :meth:`SurfaceDomain.charts`); a chart is the
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mosaic2d.placement_sheet import Panel, reading_order, tile_fill_colours
+from mosaic2d.realtiles.sheet import Panel, reading_order, tile_fill_colours
 from mosaic2d.tiles import TileSet
 
 #: Neighbour tiles shown around a chart: centres within this many mean tile sizes of one of its own.

@@ -107,9 +107,9 @@ def tile_areas(tiles) -> np.ndarray:
     return np.linalg.norm(_area_vectors(tiles), axis=1) if len(tiles) else np.zeros(0)
 
 
-def mean_tile_size(tiles) -> float:
-    """Square root of the mean tile area (0 when there are no tiles)."""
-    return float(np.sqrt(tile_areas(tiles).mean())) if len(tiles) else 0.0
+#: Slab thickness and its lift off the tile plane, as fractions of each tile's own size (square root of its area).
+SLAB_THICKNESS = 0.06
+SLAB_LIFT = 0.01
 
 
 def tile_slabs(tiles, normals=None, *, thickness: float | None = None, lift: float | None = None,
@@ -124,7 +124,9 @@ def tile_slabs(tiles, normals=None, *, thickness: float | None = None, lift: flo
     tiles : list of (k, 3) float
     normals : (t, 3) float, optional
     thickness, lift : float, optional
-        Default 6% and 1% of `mean_tile_size`.
+        Default :data:`SLAB_THICKNESS` and :data:`SLAB_LIFT` of each tile's
+        own size, so that the collision test (:data:`surface.collision.SLAB`)
+        covers every slab.
     bottom : bool
         Include the bottom faces (a picture never sees them).
 
@@ -139,19 +141,19 @@ def tile_slabs(tiles, normals=None, *, thickness: float | None = None, lift: flo
         return np.zeros((0, 3, 3)), np.zeros(0, dtype=np.int64)
     normals = tile_normals(tiles) if normals is None else np.asarray(normals, dtype=np.float64).reshape(-1, 3)
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    size = mean_tile_size(tiles)
-    thickness = 0.06 * size if thickness is None else float(thickness)
-    lift = 0.01 * size if lift is None else float(lift)
+    size = np.sqrt(tile_areas(tiles))
+    thickness = SLAB_THICKNESS * size if thickness is None else np.full(len(tiles), float(thickness))
+    lift = SLAB_LIFT * size if lift is None else np.full(len(tiles), float(lift))
     corners, nxt, caps, cap_owner = triangulate_tiles(tiles, normals)
     _, tile, _ = _ragged(tiles)
-    low = normals[tile] * lift
-    high = normals[tile] * (lift + thickness)
+    low = normals[tile] * lift[tile, None]
+    high = normals[tile] * (lift + thickness)[tile, None]
     a, b = corners, corners[nxt]
     walls = np.concatenate([np.stack([a + low, b + low, b + high], axis=1),
                             np.stack([a + low, b + high, a + high], axis=1)])
-    pieces = [caps + normals[cap_owner, None] * (lift + thickness), walls]
+    pieces = [caps + (normals * (lift + thickness)[:, None])[cap_owner, None], walls]
     owners = [cap_owner, np.concatenate([tile, tile])]
     if bottom:
-        pieces.append(caps[:, ::-1] + normals[cap_owner, None] * lift)
+        pieces.append(caps[:, ::-1] + (normals * lift[:, None])[cap_owner, None])
         owners.append(cap_owner)
     return np.concatenate(pieces), np.concatenate(owners)

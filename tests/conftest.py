@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon, box
 
-SHARED_DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+from mosaic2d.data import data_folder
 
 CATALOGUE = {
     "square": box(0, 0, 2, 2),
@@ -28,10 +28,11 @@ def container(request):
 
 @pytest.fixture
 def shared_data() -> Path:
-    """``../shared/data``; skips the test where it is absent (a fresh clone)."""
-    if not SHARED_DATA.is_dir():
+    """The shared data folder (:func:`mosaic2d.data.data_folder`); skips the test where it is absent (a fresh clone)."""
+    folder = data_folder()
+    if folder is None:
         pytest.skip("shared data folder not present")
-    return SHARED_DATA
+    return folder
 
 
 def _grid_doc(hole: bool = False) -> dict:
@@ -39,9 +40,9 @@ def _grid_doc(hole: bool = False) -> dict:
 
     With ``hole``, the middle cell is a hole of the domain and has no tile.
     """
-    from mosaic2d.domain import PlaneDomain
-    from mosaic2d.layout_io import layout_to_dict
-    from mosaic2d.placement import TileState
+    from mosaic2d.engine.placement import TileState
+    from mosaic2d.io.layout_file import layout_to_dict
+    from mosaic2d.plane import PlaneDomain
     from mosaic2d.tilesets import convex
 
     outer = [(0, 0), (3, 0), (3, 3), (0, 3)]
@@ -56,7 +57,7 @@ def _grid_doc(hole: bool = False) -> dict:
 
 def consistent(doc: dict) -> dict:
     """``doc`` with its claims (coverage, n_tiles, stats) made true for its tiles, so only a crafted defect is left."""
-    from mosaic2d.layout_io import layout_from_dict
+    from mosaic2d.io.layout_file import layout_from_dict
 
     coverage = layout_from_dict(doc).coverage
     doc["coverage"] = coverage

@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
 from mosaic2d import validate
-from mosaic2d.domain import PlaneDomain
-from mosaic2d.engine import pack
-from mosaic2d.layout_io import layout_from_dict, layout_to_dict
+from mosaic2d.engine.pipeline import pack
+from mosaic2d.io.layout_file import layout_from_dict, layout_to_dict
+from mosaic2d.plane import PlaneDomain
 from mosaic2d.tiles import make_tileset
 from mosaic2d.tilesets import convex
 

@@ -12,27 +12,12 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from mosaic2d.picture.orientation import orientations
+
 #: The paper's weights (section 7): edge alignment, edge avoidance, smoothness.
 W_ALIGN = -50.0
 W_AVOID = 20.0
 W_SMOOTH = 20.0
-
-
-def orientations(n: int) -> np.ndarray:
-    """The label set Phi = {pi / (2n) * i, i = 0..n-1} (section 5), radians."""
-    return np.arange(n, dtype=np.float64) * (np.pi / (2 * n))
-
-
-def angle_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``|a - b|`` modulo pi/2 (Eq. 9), elementwise, in [0, pi/4]."""
-    d = np.abs(np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)) % (np.pi / 2)
-    return np.minimum(d, np.pi / 2 - d)
-
-
-def label_distance(n: int) -> np.ndarray:
-    """``(n, n)`` matrix of Eq. 9 between the labels of :func:`orientations`."""
-    phi = orientations(n)
-    return angle_distance(phi[:, None], phi[None, :])
 
 
 def gradient_magnitude(rgb: np.ndarray) -> np.ndarray:

@@ -8,11 +8,11 @@ import numpy as np
 
 from mosaic2d.errors import InputError
 from mosaic2d.layout import Layout
+from mosaic2d.picture.orientation import orientation_field, refine_field
 from mosaic2d.progress import Progress, ensure
 
 from .energy import W_ALIGN, W_AVOID, W_SMOOTH, data_term
 from .layers import LayerBuilder, candidate_layers, centre_coverage
-from .orientation import orientation_field, refine_field
 from .render import to_layout
 from .stitching import MosaicEnergy, stitch_layers
 from .tiles import fits, overlap_table
@@ -20,7 +20,7 @@ from .tiles import fits, overlap_table
 
 def classic_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int | None = 0, progress: Progress | None = None,
                    w_e: float = W_ALIGN, w_v: float = W_AVOID, w_s: float = W_SMOOTH, n_orientations: int = 32,
-                   stride: int | None = None, lattice: str = "block", max_cycles: int = 4,
+                   stride: int | None = None, max_cycles: int = 4,
                    refine_sweeps: int = 2, max_layers: int | None = None,
                    max_iterations: int | None = 400) -> Layout:
     """Classic mosaic of an RGB image with graph cuts (Liu, Veksler, Juan 2010).
@@ -38,12 +38,10 @@ def classic_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int | None = 
     stride : int, optional
         Lattice spacing of the alpha-expansion for the orientation field (default
         ``tile_size``; 1 = the paper's formulation on every pixel, very slow).
-    lattice : {"block", "sample"}
-        Coarse E^o, see :func:`.orientation.orientation_field`.
     max_cycles : int
         Alpha-expansion cycles over all labels (section 6.1).
     refine_sweeps : int
-        Sweeps of :func:`.orientation.refine_field` on the full E^o after a coarse
+        Sweeps of :func:`mosaic2d.picture.orientation.refine_field` on the full E^o after a coarse
         expansion (0: none).
     max_layers : int, optional
         Cap on the number of candidate layers (default: none, the paper's rule of
@@ -63,13 +61,12 @@ def classic_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int | None = 
 
     Notes
     -----
-    Measured on the three paper-size images (tile 8, seed 0; this 2-core machine,
-    shared): every pixel becomes a centre after 111-112 layers (the earlier cap of
+    Measured on the three paper-size images (tile 8, seed 0): every pixel becomes a centre after 111-112 layers (the earlier cap of
     48 layers reached 42-48%); building them takes 13-26 s (0.12-0.23 s each).
     Stitching them until a whole round of layers brings no improvement took
     794-898 steps (35-52 s) on Starry Night; after 400 steps the remaining decrease
     was 0.1% of E (0.7% after 300), so ``max_iterations`` defaults to 400 to keep
-    the total under a minute (33, 45 and 58 s median in ``mosaicist bench
+    the total under a minute (33, 45 and 58 s median in ``mosaicist compare
     classic``); pass ``None`` for the paper's rule alone.
 
     Compared with colours in [0, 1] (the earlier units, see
@@ -97,7 +94,7 @@ def classic_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int | None = 
 
     t0 = time.perf_counter()
     labels, field_trace = orientation_field(cost, tile_size, w_s=w_s, stride=stride, max_cycles=max_cycles, rng=rng,
-                                            progress=progress, lattice=lattice)
+                                            progress=progress)
     refine_trace: list[float] = []
     if stride > 1 and refine_sweeps > 0:
         progress.stage("orientation field (pixel refinement)", total=1)
@@ -110,7 +107,7 @@ def classic_mosaic(image: np.ndarray, *, tile_size: int = 8, seed: int | None = 
     seconds.update(stitch_stats.pop("seconds"))
 
     params = {"tile_size": tile_size, "w_e": w_e, "w_v": w_v, "w_s": w_s, "n_orientations": n_orientations,
-              "stride": stride, "lattice": lattice, "refine_sweeps": refine_sweeps, "max_cycles": max_cycles,
+              "stride": stride, "refine_sweeps": refine_sweeps, "max_cycles": max_cycles,
               "max_layers": max_layers, "max_iterations": max_iterations}
     stats = {"energy": stitch_stats["stitching_energy"][-1], "orientation_energy": field_trace,
              "refine_energy": refine_trace, **stitch_stats, "seconds": seconds}

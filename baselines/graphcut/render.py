@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from mosaic2d.domain import rectangle
 from mosaic2d.layout import Layout, PlacedTile
+from mosaic2d.picture.colour import colour_means
+from mosaic2d.plane import rectangle
 
-from .energy import orientations
+from mosaic2d.picture.orientation import orientations
 from .tiles import corners, footprints
 
 
@@ -15,15 +16,14 @@ def tile_colors(image: np.ndarray, centres: np.ndarray, labels: np.ndarray, tile
                 n_orientations: int) -> np.ndarray:
     """Mean RGB of the pixels each tile covers (section 5: colour of T(p, phi)), ``(m, 3) int``."""
     rows, cols = image.shape[:2]
-    out = np.zeros((len(centres), 3))
+    rgb, owner = [], []
     for k, offs in enumerate(footprints(tile_size, n_orientations)):
         sel = np.flatnonzero(labels == k)
-        if len(sel) == 0:
-            continue
         rr = np.clip(centres[sel, 0, None] + offs[None, :, 0], 0, rows - 1)
         cc = np.clip(centres[sel, 1, None] + offs[None, :, 1], 0, cols - 1)
-        out[sel] = image[rr, cc].mean(axis=1)
-    return np.rint(out).astype(int)
+        rgb.append(image[rr, cc, :3].reshape(-1, 3))
+        owner.append(np.repeat(sel, len(offs)))
+    return colour_means(np.concatenate(rgb), np.concatenate(owner), len(centres))
 
 
 def to_layout(image: np.ndarray, visible: np.ndarray, labels: np.ndarray, tile_size: int, n_orientations: int,

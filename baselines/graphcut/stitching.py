@@ -8,7 +8,7 @@ import maxflow
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .energy import label_distance
+from mosaic2d.picture.orientation import label_distance
 from .tiles import reach
 
 #: Stands for the infinite V_pq of overlapping tiles (Eq. 8) in the min-cut.

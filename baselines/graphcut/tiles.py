@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .energy import orientations
+from mosaic2d.picture.orientation import orientations
 
 #: A pair of tiles counts as overlapping when the separating-axis test finds a
 #: penetration deeper than this (pixels). The intersection of two convex tiles lies

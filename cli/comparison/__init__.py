@@ -8,7 +8,9 @@ cluster, and keeps each finished job in a cache keyed by a hash of its
 configuration and the package version (:mod:`cli.comparison.store`).
 :mod:`cli.comparison.figures` recomputes every number from the saved layouts
 after checking each of them, and :mod:`cli.comparison.report` and
-:mod:`cli.comparison.plots` write the report; :mod:`cli.comparison.browser` checks it
-opens offline in headless Chromium. ``mosaicist compare`` is the command
-(:mod:`cli.compare`).
+:mod:`cli.comparison.plots` write the report. ``mosaicist compare`` is the
+command (:mod:`cli.compare`), the project's one benchmark runner. (The
+developer scripts ``tools/readme.py`` and ``tools/check_report_in_browser.py``
+render the README's tables from the committed reports and open a report in
+headless Chromium offline.)
 """

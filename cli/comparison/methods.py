@@ -1,30 +1,25 @@
-"""The methods a suite can run, and the inputs they are called with: adding a method is one entry.
+"""The inputs a suite's methods (:data:`cli.methods.METHODS`) are called with, and a run's picture.
 
 A method is ``function(*inputs, seed=S, [n=N,] **params) -> Layout``: its
 positional inputs are built from a run's fields by :data:`INPUTS` in the
 order the method names them, ``n`` is passed to the methods that count
 tiles, ``params`` are the run's ``[params]`` table as keyword arguments.
-
-::
-
-    METHODS["name"] = Method("package.module:function", ("image", "tiles"), "Author et al. YEAR")
-
-registers a method taking an image and a tile set (as ``image``, the
-irregular-tile mosaics of ``mosaicist image``, is).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from mosaic2d.domain import load_domain
 from mosaic2d.errors import InputError
-from mosaic2d.fileio import require_file
-from mosaic2d.render import layout_image
+from mosaic2d.io.files import require_file
+from mosaic2d.io.render import layout_image
+from mosaic2d.plane import load_domain
 from mosaic2d.tilesets import load_tileset
+
+from ..methods import METHODS  # noqa: F401  (the registry, beside the inputs its methods take)
 
 #: Long side, in pixels, of every run's picture.
 PICTURE_SIZE = 1024
@@ -54,34 +49,12 @@ class Input:
         (self.check or self.load)(values)
 
 
-@dataclass(frozen=True)
-class Method:
-    """A registered method.
-
-    Attributes
-    ----------
-    function : str
-        ``"package.module:function"``, imported when first run.
-    inputs : tuple of str
-        Keys of :data:`INPUTS`, in the order of the positional arguments.
-    label : str
-        How reports name it.
-    counted : bool
-        Whether it takes the tile count ``n``.
-    """
-
-    function: str
-    inputs: tuple[str, ...]
-    label: str
-    counted: bool = field(default=True)
-
-
 def _load_image(values: dict) -> np.ndarray:
     """A run's picture as ``(rows, cols, 3) uint8`` RGB, resized to ``size = [w, h]`` if given.
 
     ``skimage:NAME`` is one of scikit-image's bundled pictures (``skimage.data.NAME``).
     """
-    from ..classic import load_picture
+    from mosaic2d.io.raster import load_picture
 
     return load_picture(values["image"], tuple(values["size"]) if "size" in values else None)
 
@@ -104,7 +77,7 @@ def _check_image(values: dict) -> None:
 def _load_mesh(values: dict):
     from surface.domain import load_surface
 
-    options = {k: values[k] for k in ("feature_angle", "orient") if k in values}
+    options = {k: values[k] for k in ("feature_angle", "orient", "adaptive") if k in values}
     return load_surface(values["mesh"], **options)
 
 
@@ -112,33 +85,26 @@ def _load_mesh(values: dict):
 INPUTS: dict[str, Input] = {
     "domain": Input({"domain": str}, lambda v: load_domain(v["domain"])),
     "tiles": Input({"tiles": str}, lambda v: load_tileset(v["tiles"])),
-    "mesh": Input({"mesh": str, "feature_angle": float, "orient": str}, _load_mesh, lambda v: require_file(v["mesh"])),
+    "mesh": Input({"mesh": str, "feature_angle": float, "orient": str, "adaptive": bool}, _load_mesh, lambda v: require_file(v["mesh"])),
     "image": Input({"image": str, "size": list}, _load_image, _check_image),
 }
 
-#: Method name -> how to run it.
-METHODS: dict[str, Method] = {
-    "image": Method("mosaic2d.image_mosaic:image_mosaic", ("image", "tiles"), "Hu et al. 2016 on a picture"),
-    "hu2016": Method("mosaic2d.engine:pack", ("domain", "tiles"), "Hu et al. 2016 (this engine)"),
-    "hu2016-surface": Method("mosaic2d.engine:pack", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
-    "animosaics": Method("baselines.cvt:animosaics", ("domain", "tiles"), "Animosaics (Smith et al. 2005)"),
-    "fritzsche": Method("baselines.cvt:fritzsche", ("domain", "tiles"), "Fritzsche et al. 2005"),
-    "graphcut": Method("baselines.graphcut:classic_mosaic", ("image",), "Liu et al. 2010 (graph cuts)", counted=False),
-    "hausner": Method("baselines.hausner:hausner_mosaic", ("image",), "Hausner 2001", counted=False),
-}
+def picture(layout, shapes: list[str] | None = None) -> np.ndarray:
+    """A run's picture, ``(rows, cols, 3) uint8``: the layout drawn flat, or rendered on its mesh.
 
-
-def picture(layout) -> np.ndarray:
-    """A run's picture, ``(rows, cols, 3) uint8``: the layout drawn flat, or rendered on its mesh."""
+    On a mesh every tile takes its shape's colour as ``mosaicist surface``
+    draws it: the shape's place in its tile set (``shapes``, the set's
+    names in order; default the names used, sorted), with the layout's seed.
+    """
     mesh = getattr(layout.domain, "mesh", None)
     if mesh is None:
         return layout_image(layout, size=PICTURE_SIZE)
-    from surface.export import tile_colours
+    from surface.colour import palette_colours
     from surface.render import render
 
-    names = sorted({t.shape for t in layout.tiles})
-    shapes = np.array([names.index(t.shape) for t in layout.tiles], dtype=int)
+    names = {name: k for k, name in enumerate(shapes or sorted({t.shape for t in layout.tiles}))}
+    shapes = np.array([names[t.shape] for t in layout.tiles], dtype=int)
     normals = np.array([t.normal for t in layout.tiles]).reshape(-1, 3)
-    return render(mesh, [t.polygon for t in layout.tiles], tile_colours(shapes, rng=layout.seed), normals=normals,
+    return render(mesh, [t.polygon for t in layout.tiles], palette_colours(shapes, rng=layout.seed), normals=normals,
                   size=(PICTURE_SIZE, PICTURE_SIZE))
 

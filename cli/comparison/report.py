@@ -19,7 +19,7 @@ from pathlib import Path
 
 import cv2
 
-from mosaic2d.fileio import write_atomic
+from mosaic2d.io.files import write_atomic
 
 from .figures import Summary
 from .methods import METHODS
@@ -84,11 +84,13 @@ def document(suite: Suite, summaries: dict[str, Summary], plots: list[Path], met
                                                    "source": r.paper.source},
             "summary": {"metric": s.metric, "mean": s.mean(), "spread": s.spread(), "difference": s.difference,
                         "coverage_mean": s.mean("coverage"), "coverage_spread": s.spread("coverage"),
-                        "seeds_ok": len(s.good), "seeds_failed": len(s.failed)},
+                        "seeds_ok": len(s.good), "seeds_failed": len(s.failed), "figures": s.figures()},
+            "quality_tiles": r.quality_tiles, "execution": r.execution,
             "jobs": [{"seed": o.seed, "key": o.key, "status": o.status, "error": o.error, "coverage_%": o.coverage,
                       "tiles": o.tiles, "seconds": o.seconds, "shape_frequency": o.shapes,
                       "size_ratio_histogram": o.size_ratio, "size_ratio_bins": o.size_bins,
-                      "size_ratio_share_0.7_1.2": o.size_share,
+                      "size_ratio_share_0.7_1.2": o.size_share, "times": o.times, "peak_mb": o.peak_mb,
+                      "carried": o.carried, "figures": o.figures(),
                       "layout": _paths(o)[0], "picture": _paths(o)[1]} for o in s.outcomes],
         })
     return {"suite": suite.name, "title": suite.title, "source": suite.source, **meta, "runs": runs,
@@ -121,9 +123,13 @@ def markdown(suite: Suite, summaries: dict[str, Summary], plots: list[Path], met
 
 
 def _provenance(meta: dict) -> str:
+    carried = sorted(meta.get("carried", []))
     return (f"mosaicist {meta['version']}, `{meta['command']}`. Every coverage, tile count and histogram is "
             "recomputed from the saved layouts, each checked for overlaps and containment; seconds are the "
-            "workers' own (the method call alone), means and sample standard deviations over the seeds listed.")
+            "workers' own (the method call alone, the median of a run's repeats), means and sample standard "
+            "deviations over the seeds listed."
+            + (f" The seconds of {len(carried)} jobs are carried from earlier reports, as each job's record says "
+               f"({'; '.join(carried)})." if carried else ""))
 
 
 def _data_uri(png: bytes) -> str:

@@ -14,8 +14,8 @@ import json
 from importlib import metadata
 from pathlib import Path
 
-from mosaic2d.fileio import write_atomic
-from mosaic2d.layout_io import read_json
+from mosaic2d.io.files import write_atomic
+from mosaic2d.io.layout_file import read_json
 
 
 def package_version() -> str:

@@ -18,19 +18,27 @@ A suite file::
     n = 400
     params = { stages = "relax" }      # keyword arguments of the method
     paper = { value = 78.3, source = "Hu et al. 2016, Fig. 6a" }   # metric = "coverage" (default) or "minutes"
+    repeat = 3                         # timed calls per job; its seconds are their median (default 1)
+    process = true                     # each job in a fresh process, so its peak memory is its own
+    warmup = true                      # one untimed 20-tile call first, to load the compiled code
+    quality_tiles = 1500               # score the picture: reference tile size sqrt(pixels / 1500)
 
     [[plots]]
     kind = "coverage-vs-tiles"         # see comparison.plots.PLOTS
     figure = "Fig. 11"                 # or runs = ["id", ...]
 
 A run reads the fields of its method's inputs (:data:`cli.comparison.methods.INPUTS`);
-any other field is an error. Shipped suites live in ``cli/comparison/suites/``;
+any other field is an error. ``{data}`` in a value is the data folder,
+``{suite}`` the folder of the suite file (for files shipped beside it),
+relative to the current folder (so that a job's key does not depend on
+where the repository is). Shipped suites live in ``cli/comparison/suites/``;
 ``SUITE`` is such a name or the path of a ``.toml`` file.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 import re
 import sys
 from dataclasses import dataclass
@@ -56,7 +64,9 @@ PLOT_KINDS = ("coverage-vs-tiles", "method-bars", "tile-frequency", "size-ratio"
 
 _ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*\Z")
 _RUN_FIELDS = {"id": str, "figure": str, "label": str, "method": str, "seeds": list, "n": int, "params": dict,
-               "paper": dict}
+               "paper": dict, "repeat": int, "process": bool, "warmup": bool, "quality_tiles": int}
+#: How a job is timed -> its default (:func:`cli.comparison.execute.execute`); none changes a layout.
+EXECUTION = {"repeat": 1, "process": False, "warmup": False}
 
 
 @dataclass(frozen=True)
@@ -81,10 +91,19 @@ class Run:
     params: dict[str, Any]
     seeds: tuple[int, ...]
     paper: Paper | None
+    execution: dict[str, Any] = dataclasses.field(default_factory=dict)
+    quality_tiles: int | None = None
 
     def config(self, seed: int) -> dict:
-        """Everything that decides the result of this run for ``seed`` (the cache key hashes it)."""
-        return {"method": self.method, "inputs": self.inputs, "n": self.n, "params": self.params, "seed": seed}
+        """Everything that decides the result of this run for ``seed`` (the cache key hashes it).
+
+        ``execution`` holds the timing fields that differ from :data:`EXECUTION`
+        (left out when none does, so a job's key stays that of a run without them).
+        """
+        config = {"method": self.method, "inputs": self.inputs, "n": self.n, "params": self.params, "seed": seed}
+        if self.execution:
+            config["execution"] = self.execution
+        return config
 
 
 @dataclass(frozen=True)
@@ -153,18 +172,19 @@ def load_suite(spec: str, *, data: str | None = None, seeds: int | None = None) 
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"not valid TOML ({exc})", source) from None
     try:
-        return _suite(doc, path.stem, source, data, seeds)
+        return _suite(doc, path.stem, source, path, data, seeds)
     except InputError as exc:
         raise InputError(exc.message if exc.source is None else f"{exc.source}: {exc.message}", source) from None
 
 
-def _suite(doc: dict, name: str, source: str, data: str | None, seeds: int | None) -> Suite:
+def _suite(doc: dict, name: str, source: str, source_path: Path, data: str | None, seeds: int | None) -> Suite:
     _known(doc, {"title": str, "description": str, "seeds": list, "data": str, "defaults": dict, "runs": list,
                  "plots": list}, "")
     default_seeds = _seeds(doc.get("seeds", [1]), "seeds")
     _known(doc.get("defaults", {}), {**_RUN_FIELDS, **{f: t for i in INPUTS.values() for f, t in i.fields.items()}},
            "defaults")
-    folder = str(Path(data or doc.get("data", DEFAULT_DATA)).resolve())
+    folder = {"data": str(Path(data or doc.get("data", DEFAULT_DATA)).resolve()),
+              "suite": os.path.relpath(Path(source_path).resolve().parent)}
     entries = doc.get("runs", [])
     if not entries:
         raise InputError("a suite needs at least one [[runs]] entry")
@@ -182,7 +202,7 @@ def _suite(doc: dict, name: str, source: str, data: str | None, seeds: int | Non
     return Suite(name, doc.get("title", name), doc.get("description", ""), source, tuple(runs), plots)
 
 
-def _run(entry: dict, defaults: dict, k: int, seeds: tuple[int, ...], data: str) -> Run:
+def _run(entry: dict, defaults: dict, k: int, seeds: tuple[int, ...], data: dict[str, str]) -> Run:
     """One ``[[runs]]`` entry; ``defaults`` fill the fields its method reads and the entry leaves out."""
     where = f"run {entry['id']!r}" if isinstance(entry.get("id"), str) else f"runs[{k}]"
     method_name = entry.get("method", defaults.get("method"))
@@ -205,9 +225,16 @@ def _run(entry: dict, defaults: dict, k: int, seeds: tuple[int, ...], data: str)
     if n is not None and n <= 0:
         raise InputError(f"n must be > 0, got {n}", where)
     paper = _paper(entry["paper"], where) if "paper" in entry else None
+    if entry.get("repeat", 1) < 1 or entry.get("quality_tiles", 1) < 1:
+        raise InputError("repeat and quality_tiles must be > 0", where)
+    if entry.get("warmup") and not method.counted:
+        raise InputError(f"warmup needs a method that takes n ({method_name} does not)", where)
+    if "quality_tiles" in entry and "image" not in method.inputs:
+        raise InputError(f"quality_tiles needs a method of a picture ({method_name} is not)", where)
+    execution = {f: entry[f] for f, default in EXECUTION.items() if entry.get(f, default) != default}
     return Run(entry["id"], entry.get("figure", "other"), entry.get("label", entry["id"]), method_name, inputs, n,
                _expand(entry.get("params", {}), data), _seeds(entry["seeds"], where) if "seeds" in entry else seeds,
-               paper)
+               paper, execution, entry.get("quality_tiles"))
 
 
 def check_inputs(suite: Suite) -> None:
@@ -270,7 +297,8 @@ def _known(doc: dict, fields: dict[str, type], where: str, context: str = "") ->
             raise InputError(f"field {key!r} must be {_TYPE_NAMES[kind]}, got {value!r}", where or None)
 
 
-_TYPE_NAMES = {str: "a string", int: "an integer", float: "a number", list: "a list", dict: "a table"}
+_TYPE_NAMES = {str: "a string", int: "an integer", float: "a number", list: "a list", dict: "a table",
+               bool: "true or false"}
 
 
 def _seeds(value: list, where: str) -> tuple[int, ...]:
@@ -281,12 +309,14 @@ def _seeds(value: list, where: str) -> tuple[int, ...]:
     return tuple(value)
 
 
-def _expand(value, data: str):
-    """``{data}`` replaced by the data folder, in strings, lists and tables."""
+def _expand(value, folders: dict[str, str]):
+    """``{data}`` and ``{suite}`` replaced by their folders, in strings, lists and tables."""
     if isinstance(value, str):
-        return value.replace("{data}", data)
+        for name, folder in folders.items():
+            value = value.replace("{" + name + "}", folder)
+        return value
     if isinstance(value, list):
-        return [_expand(v, data) for v in value]
+        return [_expand(v, folders) for v in value]
     if isinstance(value, dict):
-        return {k: _expand(v, data) for k, v in value.items()}
+        return {k: _expand(v, folders) for k, v in value.items()}
     return value

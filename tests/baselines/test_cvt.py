@@ -9,11 +9,18 @@ import pytest
 import shapely
 from shapely.geometry import box
 
-from baselines.cvt import animosaics, cell_axis, cvt_pack, fit_scales, fritzsche, nearest_boundary_axis
+from baselines.cvt import (
+    animosaics,
+    cell_axis,
+    cvt_pack,
+    fit_scales,
+    fritzsche,
+    nearest_boundary_axis,
+)
 from baselines.polygon_voronoi import moments, polygon_voronoi
-from mosaic2d.domain import PlaneDomain, load_domain
-from mosaic2d.metrics import validate
-from mosaic2d.placement import initial_state
+from mosaic2d.engine.placement import initial_state
+from mosaic2d.invariants import validate
+from mosaic2d.plane import PlaneDomain, load_domain
 from mosaic2d.tilesets import convex, letters
 
 
@@ -87,15 +94,13 @@ def test_relaxation_never_grows_tiles_and_converges():
     domain = load_domain("rect:6x6")
     tiles = convex(30)
 
-    def relaxed(k, regrow=False):
-        run = cvt_pack(domain, tiles, cell_axis, method="f", n=30, seed=2, iterations=k, tol=0.0, regrow=regrow)
+    def relaxed(k):
+        run = cvt_pack(domain, tiles, cell_axis, method="f", n=30, seed=2, iterations=k, tol=0.0)
         return run.stats["coverage_before_scaling"]
 
     # tile sizes are fixed during the relaxation, except where a tile must shrink to fit its next cell
     fixed = [relaxed(k) for k in (1, 3, 6)]
     assert fixed[0] >= fixed[1] >= fixed[2]
-    # re-fitting every tile to its cell each iteration lets the tiles grow
-    assert relaxed(6, regrow=True) > fixed[2]
     run = fritzsche(domain, tiles, n=30, seed=2)
     assert run.stats["converged"] and run.stats["iterations"] < 100
 

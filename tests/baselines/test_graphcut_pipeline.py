@@ -8,14 +8,30 @@ from scipy.spatial import cKDTree
 from shapely.geometry import Point, Polygon
 
 from baselines.graphcut import classic_mosaic
-from baselines.graphcut.energy import angle_distance, data_term, label_distance
+from baselines.graphcut.energy import data_term
 from baselines.graphcut.layers import LayerBuilder, candidate_layers, centre_coverage
-from baselines.graphcut.orientation import (block_cost, block_pair_weights, expansion_move, field_energy,
-                                            full_field_energy, neighbourhood, orientation_field, refine_field)
-from baselines.graphcut.stitching import Mosaic, MosaicEnergy, stitch, stitch_layers, stitch_state
+from baselines.graphcut.stitching import (
+    Mosaic,
+    MosaicEnergy,
+    stitch,
+    stitch_layers,
+    stitch_state,
+)
 from baselines.graphcut.tiles import corners, fits, overlap_table, reach
-from mosaic2d.layout_io import layout_from_dict, layout_to_dict
-from mosaic2d.metrics import validate
+from mosaic2d.invariants import validate
+from mosaic2d.io.layout_file import layout_from_dict, layout_to_dict
+from mosaic2d.picture.orientation import (
+    angle_distance,
+    block_cost,
+    block_pair_weights,
+    expansion_move,
+    field_energy,
+    full_field_energy,
+    label_distance,
+    neighbourhood,
+    orientation_field,
+    refine_field,
+)
 
 T = 8
 

@@ -8,8 +8,15 @@ import numpy as np
 import pytest
 import shapely
 
-from baselines.hausner import _squares, assign, hausner_cvt, hausner_mosaic, orientation_field, separate
-from mosaic2d.metrics import validate
+from baselines.hausner import (
+    _squares,
+    assign,
+    hausner_cvt,
+    hausner_mosaic,
+    orientation_field,
+    separate,
+)
+from mosaic2d.invariants import validate
 
 
 def _cell_boxes(label, shape, n, angle):

@@ -11,10 +11,9 @@ import numpy as np
 import pytest
 
 from cli.main import main
-from mosaic2d.engine import Engine
+from mosaic2d.engine.pipeline import Engine
 
 FAST = ["--domain", "rect:3x3", "--tiles", "convex:5", "--n", "4", "--stages", "relax", "--iterations", "1", "--quiet"]
-QUICK_BENCH = ["--tiles", "convex", "--n", "4", "--repeat", "1", "--out", "{t}/b"]
 
 
 @pytest.fixture
@@ -49,6 +48,11 @@ def files(tmp_path) -> dict[str, Path]:
     cv2.imwrite(str(out["one_pixel"]), img[:1, :1])
     out["small_mask"] = tmp_path / "mask.png"
     cv2.imwrite(str(out["small_mask"]), img[:20, :20])
+    out["bow_font"] = tmp_path / "bow.ttf"
+    out["bow_font"].write_text(out["bow"].read_text())
+    out["read_only"] = tmp_path / "ro.json"
+    out["read_only"].write_text("kept")
+    out["read_only"].chmod(0o444)
     out["blank_mask"] = tmp_path / "blank.png"
     cv2.imwrite(str(out["blank_mask"]), np.zeros((40, 48), np.uint8))
     return out
@@ -76,6 +80,15 @@ CASES = {
     # name: (argv template, expected text in the one line); {t} is the test folder, {picture} etc. the inputs
     "n-exhausts-memory": (["pack", "--n", "10000000", "-o", "{t}/o.svg"], "10000000 tiles would need about"),
     "n-negative": (["pack", "--n", "-3", "-o", "{t}/o.svg"], "argument --n: must be > 0, got -3"),
+    "seed-negative": (["pack", *FAST, "--seed", "-1", "-o", "{t}/o.svg"], "argument --seed: must be >= 0, got -1"),
+    "letters-glyph-missing": (["pack", "--tiles", "letters:火é", "-o", "{t}/o.svg"],
+                              "letters: the font DejaVuSans-Bold.ttf has no glyph for '火' (U+706B)"),
+    "letters-font-missing": (["tiles", "letters:AB@{t}/none.ttf"], "{t}/none.ttf: no such font file"),
+    "letters-font-unreadable": (["tiles", "letters:AB@{bow_font}"], "{bow_font}: not a readable font"),
+    "tile-size-exceeds-domain": (["pack", "--tile-size", "30", "-o", "{t}/o.svg"],
+                                 "--tile-size: tile size 30 exceeds the domain (area 400"),
+    "output-read-only-file": (["pack", *FAST, "--json", "{read_only}"], "{read_only}: the existing file is read-only"),
+    "tiles-output-read-only-file": (["tiles", "convex:3", "-o", "{read_only}"], "the existing file is read-only"),
     "n-not-a-number": (["pack", "--n", "many", "-o", "{t}/o.svg"], "expected an integer, got 'many'"),
     "tile-size-zero": (["pack", "--tile-size", "0", "-o", "{t}/o.svg"], "argument --tile-size: must be > 0"),
     "diversity-above-1": (["pack", "--diversity", "2", "-o", "{t}/o.svg"], "argument --diversity: must be in [0, 1]"),
@@ -141,10 +154,9 @@ CASES = {
     "image-output-kind-unknown": (["image", "{picture}", "-o", "{t}/o.gif"], "output must end in .svg, .png or .json"),
     "image-stages-bad": (["image", "{picture}", "--stages", "permute,fill", "-o", "{t}/o.png"], "stages must be a prefix"),
     "unknown-subcommand": (["nonsense"], "invalid choice: 'nonsense'"),
-    "bench-report-folder-missing": (["bench", "pack", *QUICK_BENCH, "--json", "{t}/nodir/r.json"],
-                                    "output folder {t}/nodir does not exist"),
-    "bench-report-read-only": (["bench", "pack", *QUICK_BENCH, "--json", "{ro}/r.json"], "cannot write in folder {ro}"),
-    "bench-out-is-a-file": (["bench", "pack", "--out", "{bow}"], "{bow}: is a file, expected a folder"),
+    "compare-report-read-only": (["compare", "quick", "-o", "{ro}"], "cannot write in folder {ro}"),
+    "compare-out-is-a-file": (["compare", "quick", "-o", "{bow}"], "{bow}: is a file, expected a folder"),
+    "compare-unknown-suite": (["compare", "nosuch"], "nosuch: no such suite"),
     "surface-mesh-is-a-folder": (["surface", "{glb_folder}", "--json", "{t}/o.json"], "{glb_folder}: is a folder"),
     "surface-missing-mesh": (["surface", "{t}/none.obj", "--json", "{t}/o.json"], "{t}/none.obj: no such file"),
     "surface-mesh-without-faces": (["surface", "{point_cloud}", "--json", "{t}/o.json"], "the mesh has no faces"),
@@ -185,7 +197,7 @@ def test_bad_input_gives_one_line_exit_2_and_no_output(tmp_path, files, capfd, m
 def test_a_mask_domain_without_tile_size_gets_400_tiles(files):
     from cli.main import build_parser
     from cli.pack import IMAGE_DEFAULT_TILES, default_count
-    from mosaic2d.domain import load_domain
+    from mosaic2d.plane import load_domain
 
     parser = build_parser()
     mask = str(files["picture"])
@@ -200,7 +212,7 @@ def test_a_mask_domain_without_tile_size_gets_400_tiles(files):
 
 def test_outputs_are_all_or_nothing(tmp_path, capfd, monkeypatch):
     """The third of three outputs fails to be written: the first two are not left behind (nor temporaries)."""
-    import mosaic2d.fileio as fileio
+    import mosaic2d.io.files as fileio
 
     real = os.replace
     calls = []

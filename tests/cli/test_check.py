@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from cli.main import main
+from mosaic2d import InputError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -20,7 +21,12 @@ def _checkable(path) -> bool:
     return domain.get("kind") != "surface" or (ROOT / domain.get("mesh", "")).is_file()
 
 
-COMMITTED = sorted(p for p in (ROOT / "benchmarks").glob("*/*.json") if p.name != "report.json" and _checkable(p))
+#: Surface layouts committed before the exact 3D collision test (surface.collision) that fail it: each leaves this
+#: list when its suite's job is run again (``mosaicist compare SUITE -o benchmarks/SUITE --force``, that run only).
+STALE = {"surface/runs/ce4fe194a30ff7863c65/layout.json"}  # Fig. 8 bunny, 4,753 convex tiles
+LAYOUTS = sorted(p for p in (ROOT / "benchmarks").glob("*/runs/*/layout.json") if _checkable(p))
+COMMITTED = [p for p in LAYOUTS if p.relative_to(ROOT / "benchmarks").as_posix() not in STALE]
+
 
 def run_check(capsys, *args) -> tuple[int, list[str]]:
     code = main(["check", *map(str, args)])
@@ -36,15 +42,26 @@ def write(tmp_path, name: str, doc) -> Path:
 
 
 def test_every_committed_layout_passes(capsys, monkeypatch):
-    monkeypatch.chdir(ROOT)  # surface layouts name their mesh relative to where the bench ran: the repository
+    monkeypatch.chdir(ROOT)  # the flat square's layout names its mesh relative to the repository
     assert COMMITTED, "no committed benchmark layouts"
     code, lines = run_check(capsys, *COMMITTED)
     assert code == 0, "\n".join(lines)
     assert len(lines) == len(COMMITTED) and all(": OK: " in line for line in lines)
 
 
+def test_stale_surface_layouts_still_fail(capsys, monkeypatch):
+    """The list of layouts awaiting a new run stays true: each of them still fails the exact 3D check."""
+    monkeypatch.chdir(ROOT)
+    stale = [p for p in LAYOUTS if p not in COMMITTED]
+    if not stale:
+        pytest.skip("no stale layout here (or their meshes are absent)")
+    code, lines = run_check(capsys, *stale)
+    assert code == 1 and all("overlapping tile pairs" in line for line in lines), "\n".join(lines)
+
+
 def test_a_committed_layout_matches_its_tile_set(capsys):
-    path = ROOT / "benchmarks" / "paper" / "convex-400.json"
+    runs = {r["id"]: r for r in json.loads((ROOT / "benchmarks" / "paper" / "results.json").read_text())["runs"]}
+    path = ROOT / "benchmarks" / "paper" / runs["fig6b-convex-400"]["jobs"][0]["layout"]
     code, lines = run_check(capsys, path, "--tiles", json.loads(path.read_text())["params"]["tiles"])
     assert code == 0, lines
     code, lines = run_check(capsys, path, "--tiles", "convex:5")  # only 5 of the 100 shapes
@@ -155,13 +172,51 @@ def test_check_of_an_unknown_tile_set_is_bad_input(tmp_path, capsys, grid_doc):
     assert "nonsense: no such file" in capsys.readouterr().err
 
 
-def test_the_checker_dispatches_on_the_domain_kind(grid_doc, monkeypatch):
+def test_the_checker_reads_the_domain_by_its_kind_and_asks_it_to_check(grid_doc, monkeypatch):
     from mosaic2d import layout_check
+    from mosaic2d.invariants import LayoutCheck
+    from mosaic2d.io import layout_file
 
     seen = []
-    monkeypatch.setitem(layout_check.KIND_CHECKS, "torus", lambda doc, src, ref: seen.append(src) or (0, 0.0, []))
+
+    class Torus:
+        area = 1.0
+
+        def check(self, layout, reference=None):
+            seen.append(len(layout))
+            empty = np.empty(0, dtype=int)
+            return LayoutCheck(np.empty((0, 2), dtype=int), empty, empty, 0.0)
+
+    real = layout_file.domain_reader
+    monkeypatch.setattr(layout_file, "domain_reader",
+                        lambda kind, src: (lambda doc, s: Torus()) if kind == "torus" else real(kind, src))
     grid_doc["domain"] = {"kind": "torus"}
-    grid_doc.update(n_tiles=0, coverage=0.0, stats={})
+    grid_doc.update(tiles=[], n_tiles=0, coverage=0.0, stats={})
     report = layout_check.check_document(grid_doc, "t.json")
-    assert report.ok and seen == ["t.json"]
+    assert report.ok and seen == [0]
     assert np.isclose(report.coverage, 0.0)
+    with pytest.raises(InputError, match="unknown domain kind 'sphere' \\(known: plane, surface\\)"):
+        layout_check.check_document({**grid_doc, "domain": {"kind": "sphere"}}, "t.json")
+
+
+def _real_tile_doc(grid_doc) -> dict:
+    """The grid layout as one of real tiles: every shape's real area is the area its tiles have (0.55^2)."""
+    doc = copy.deepcopy(grid_doc)
+    real = {t["shape"]: t["scale"] ** 2 for t in doc["tiles"]}
+    doc["params"]["fixed_size"] = {"tolerance": 0.0, "real_area": real, "inventory": {}}
+    return doc
+
+
+def test_a_real_tile_one_percent_too_big_fails(tmp_path, capsys, grid_doc, crafted):
+    doc = _real_tile_doc(grid_doc)
+    code, [line] = run_check(capsys, write(tmp_path, "real.json", doc))
+    assert code == 0 and ": OK: " in line
+    tile = doc["tiles"][3]  # grown about its centre, its pose kept consistent: only its area is wrong
+    grow = np.sqrt(1.01)
+    centre = np.asarray(tile["center"])
+    tile["polygon"] = (centre + grow * (np.asarray(tile["polygon"]) - centre)).tolist()
+    tile["scale"] *= grow
+    code, [line] = run_check(capsys, write(tmp_path, "big.json", crafted.consistent(doc)))
+    assert code == 1 and ": FAIL: " in line
+    assert "1 tile(s) not at their real size" in line and "worst: tile 3" in line
+    assert "overlapping" not in line and "disagrees" not in line  # the size is the one reason

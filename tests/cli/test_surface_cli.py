@@ -14,7 +14,7 @@ import trimesh
 
 import cli.surface
 from cli.main import main
-from mosaic2d.engine import pack
+from mosaic2d.engine.pipeline import pack
 
 from .test_bad_input import outputs_in, unwritable_folder
 
@@ -151,3 +151,17 @@ def test_non_orientable_moebius_strip_is_packed_or_refused(shared_data, tmp_path
     else:
         assert code == 2 and err.count("\n") == 1 and "orient" in err
         assert not (tmp_path / "m.json").exists()
+
+
+def test_the_default_grout_is_unlike_every_stone_colour():
+    """A palette colour close to the grout reads as a gap in the mosaic: CIEDE2000 >= 20 to each (the old light
+    cement grey was 3.1 from the marble)."""
+    from skimage.color import deltaE_ciede2000, rgb2lab
+
+    from cli.main import build_parser
+    from mosaic2d.io.render import parse_color
+    from surface.colour import STONE_PALETTE
+
+    grout = parse_color(build_parser().parse_args(["surface", "m.obj"]).grout)
+    lab = rgb2lab(np.vstack([STONE_PALETTE, grout])[None] / 255.0)[0]
+    assert deltaE_ciede2000(lab[:-1], np.repeat(lab[-1:], len(STONE_PALETTE), axis=0)).min() >= 20

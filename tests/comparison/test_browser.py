@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from cli.comparison.browser import chromium, loaded_pictures, screenshot
+from tools.check_report_in_browser import chromium, loaded_pictures, screenshot
 
 BROWSER = chromium()
 pytestmark = pytest.mark.skipif(BROWSER is None, reason="no Chromium (Debian: apt-get install chromium)")

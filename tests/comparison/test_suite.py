@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from cli.main import main
 from cli.comparison.methods import INPUTS, METHODS
 from cli.comparison.plots import PLOTS
 from cli.comparison.suite import PLOT_KINDS, load_suite, shipped_suites
+from cli.main import main
 
 from .conftest import TINY
 
@@ -20,8 +20,22 @@ def test_shipped_suites_load_and_cite_their_figures(name):
     assert len({r.id for r in suite.runs}) == len(suite.runs)
 
 
-def test_shipped_suites_include_the_issue_ones():
-    assert {"hu2016", "liu2010", "quick"} <= set(shipped_suites())
+def test_shipped_suites_are_the_benchmarks_and_quick():
+    assert set(shipped_suites()) == {"classic", "cvt", "diversity", "fixed", "grow", "image", "pack", "paper", "quick",
+                                     "realtiles", "scale", "surface"}
+
+
+def test_each_paper_figure_is_given_once():
+    """A published figure (value and source) is typed in one suite, for one run, or runs that are one job."""
+    seen: dict[tuple, set] = {}
+    for name in shipped_suites():
+        if name == "quick":  # its figures are quoted beside small runs, named as the larger runs' in the source
+            continue
+        for run in load_suite(name, data="/nonexistent").runs:
+            if run.paper:
+                seen.setdefault((run.paper.value, run.paper.source), set()).add(
+                    (name, repr(sorted(run.config(1).items()))))
+    assert seen and all(len(jobs) == 1 for jobs in seen.values())
 
 
 def test_every_plot_kind_is_drawn_and_every_method_input_is_known():
@@ -62,6 +76,14 @@ BAD = {
     "tile set": (TINY.replace('tiles = "convex"\nparams = { iterations', 'tiles = "nosuchset"\nparams = { iterations'),
                  "run 'fritzsche-convex-20': tiles: "),
     "picture": (TINY.replace("skimage:astronaut", "missing.png"), "run 'graphcut-astronaut': image: "),
+    "repeat": (TINY.replace('tiles = "convex"\npaper = { value = 80.0', 'repeat = 0\ntiles = "convex"\npaper = { value = 80.0'),
+               "run 'hu-convex-20': repeat and quality_tiles must be > 0"),
+    "process": (TINY.replace('tiles = "convex"\npaper = { value = 80.0', 'process = 1\ntiles = "convex"\npaper = { value = 80.0'),
+                "field 'process' must be true or false"),
+    "warmup": (TINY.replace("params = { tile_size = 8 }", "params = { tile_size = 8 }\nwarmup = true"),
+               "run 'graphcut-astronaut': warmup needs a method that takes n"),
+    "quality": (TINY.replace('tiles = "convex"\npaper = { value = 80.0', 'quality_tiles = 9\ntiles = "convex"\npaper = { value = 80.0'),
+                "run 'hu-convex-20': quality_tiles needs a method of a picture"),
 }
 
 
@@ -79,7 +101,7 @@ def test_bad_suite_is_one_line_naming_the_file(case, tmp_path, capsys):
 def test_unknown_suite_names_the_shipped_ones(capsys):
     assert main(["compare", "nosuch", "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("mosaicist: error: nosuch: no such suite (shipped: ") and "hu2016" in err
+    assert err.startswith("mosaicist: error: nosuch: no such suite (shipped: ") and "paper" in err
 
 
 def test_bad_picture_size_is_reported_once(tmp_path, capsys):

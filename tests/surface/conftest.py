@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 import trimesh
@@ -57,15 +54,6 @@ def cylinder(radius: float = 1.0, height: float = 4.0, sections: int = 128, ring
     a, b = i * (rings + 1) + j, ((i + 1) % sections) * (rings + 1) + j
     faces = np.concatenate([np.stack([a, b, b + 1], 1), np.stack([a, b + 1, a + 1], 1)])
     return trimesh.Trimesh(vertices, faces, process=False)
-
-
-@pytest.fixture
-def shared_data() -> Path:
-    """``../shared/data`` (or ``$MOSAICIST_SHARED_DATA``, for a worktree elsewhere); skips where absent."""
-    path = Path(os.environ.get("MOSAICIST_SHARED_DATA", Path(__file__).resolve().parents[3] / "shared" / "data"))
-    if not path.is_dir():
-        pytest.skip("shared data folder not present")
-    return path
 
 
 @pytest.fixture

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from mosaic2d.engine import pack
+from mosaic2d.engine.pipeline import pack
 from mosaic2d.tilesets import load_tileset
-from surface.atlas import bake, texture_at, uv_atlas
-from surface.colour import palette_colours, parse_palette
+from surface.atlas import bake, uv_atlas
+from surface.colour import parse_palette, random_palette_colours, texture_at
 from surface.domain import SurfaceDomain
 from surface.export import textured_glb, textured_obj
 from surface.render import render, render_textured
@@ -27,7 +27,7 @@ def torus_mosaic():
                   relax_cycles=0)
     rings = [t.polygon for t in layout.tiles]
     normals = np.array([t.normal for t in layout.tiles])
-    colours = palette_colours(len(rings), parse_palette("stone"), rng=3, variation=0.3)
+    colours = random_palette_colours(len(rings), parse_palette("stone"), rng=3, variation=0.3)
     atlas = uv_atlas(mesh, resolution=512)
     return mesh, layout, colours, atlas, bake(atlas, rings, normals, colours, size=512)
 

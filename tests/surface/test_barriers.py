@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 import trimesh
 
-from surface.barriers import (barrier_segments, boundary_edges, boundary_loops, feature_edges,
-                              sample_segments)
+from surface.barriers import (
+    barrier_segments,
+    boundary_edges,
+    boundary_loops,
+    feature_edges,
+    sample_segments,
+)
 from surface.mesh import load_mesh
 
 from .conftest import grid, moebius

@@ -8,8 +8,15 @@ import trimesh
 from PIL import Image
 
 from mosaic2d.errors import InputError
-from surface.colour import (has_colours, load_colour_mesh, mesh_colours, palette_colours, parse_palette, parse_view,
-                            projected_colours)
+from surface.colour import (
+    has_colours,
+    load_colour_mesh,
+    mesh_colours,
+    parse_palette,
+    parse_view,
+    projected_colours,
+    random_palette_colours,
+)
 
 from .conftest import grid
 
@@ -74,9 +81,9 @@ def test_projected_colour_is_the_mean_over_the_tile():
 
 def test_palette_colours_are_seeded_and_vary_around_the_palette():
     palette = parse_palette("#ff0000,#0000ff")
-    a = palette_colours(200, palette, rng=5, variation=0.1)
-    assert np.array_equal(a, palette_colours(200, palette, rng=5, variation=0.1))
-    assert not np.array_equal(a, palette_colours(200, palette, rng=6, variation=0.1))
+    a = random_palette_colours(200, palette, rng=5, variation=0.1)
+    assert np.array_equal(a, random_palette_colours(200, palette, rng=5, variation=0.1))
+    assert not np.array_equal(a, random_palette_colours(200, palette, rng=6, variation=0.1))
     red = a[:, 0] > 0
     assert 60 < red.sum() < 140  # both colours drawn
     assert (a[red, 1:] == 0).all() and (a[red, 0] >= 229).all() and len(np.unique(a[red, 0])) > 5

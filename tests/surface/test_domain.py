@@ -15,11 +15,11 @@ import shapely
 import trimesh
 from shapely.geometry import box
 
-from mosaic2d.domain import load_domain
-from mosaic2d.engine import pack
-from mosaic2d.layout_io import dumps_layout, layout_from_dict, layout_to_dict
-from mosaic2d.metrics import validate
-from mosaic2d.placement import TileState
+from mosaic2d.engine.pipeline import pack
+from mosaic2d.engine.placement import TileState
+from mosaic2d.invariants import validate
+from mosaic2d.io.layout_file import dumps_layout, layout_from_dict, layout_to_dict
+from mosaic2d.plane import load_domain
 from mosaic2d.tilesets import convex
 from surface.domain import SurfaceDomain, load_surface
 
@@ -392,6 +392,41 @@ def test_crafted_tile_across_a_sharp_feature_is_caught(tmp_path):
     report = _check(domain, _doc(domain, _state(centers)))
     assert report.outside.tolist() == [1] and len(report.overlaps) == 0
     assert report.mismatched.tolist() == [] and report.invalid.tolist() == []
+
+
+def _on_disk(tmp_path, mesh, **options):
+    path = tmp_path / "crafted.obj"
+    path.write_text(trimesh.exchange.obj.export_obj(mesh))
+    return load_surface(path, **options)
+
+
+def test_crafted_tiles_crossing_on_a_crease_are_caught(tmp_path):
+    """A roof whose faces' normals are 75 degrees apart (not a barrier at feature_angle 80): two tiles 0.04 from
+    the ridge, each reaching over it, cut through each other along it."""
+    beta = np.radians(37.5)
+    ridge = trimesh.Trimesh([(0, -1, 0), (0, 1, 0), (-np.cos(beta), 1, -np.sin(beta)), (-np.cos(beta), -1, -np.sin(beta)),
+                             (np.cos(beta), 1, -np.sin(beta)), (np.cos(beta), -1, -np.sin(beta))],
+                            [(0, 1, 2), (0, 2, 3), (0, 4, 1), (0, 5, 4)], process=False).subdivide().subdivide()
+    domain = _on_disk(tmp_path, ridge, feature_angle=80.0)
+    assert not (np.abs(domain.segments[..., [0, 2]]) < 1e-9).all(axis=(1, 2)).any()  # the ridge is no barrier
+    side = 0.04 * np.array([np.cos(beta), 0, -np.sin(beta)])
+    report = _check(domain, _doc(domain, _state([side * [-1, 1, 1], side], scale=0.12)))
+    assert report.overlaps.tolist() == [[0, 1]] and len(report.outside) == 0
+
+
+def test_crafted_tiles_across_a_thin_fold_are_caught(tmp_path):
+    """A sheet folded back on itself 0.005 apart: tiles on the two sides, normals facing apart, within their slabs."""
+    low = grid(8)
+    high = grid(8)
+    high.vertices[:, 2] = 0.005
+    high.faces = high.faces[:, ::-1]
+    fold = trimesh.util.concatenate([low.copy(), high])
+    fold.faces = fold.faces[:, ::-1] if fold.face_normals[0, 2] > 0 else fold.faces  # the lower sheet faces down
+    domain = _on_disk(tmp_path, fold)
+    report = _check(domain, _doc(domain, _state([(0.5, 0.5, 0.0), (0.52, 0.5, 0.005)], scale=0.12)))
+    normals = [t["normal"][2] for t in _doc(domain, _state([(0.5, 0.5, 0.0), (0.52, 0.5, 0.005)]))["tiles"]]
+    assert normals[0] * normals[1] < 0  # facing apart
+    assert report.overlaps.tolist() == [[0, 1]]
 
 
 def test_principal_orientation_fixes_every_tile_to_the_curvature_field():

@@ -9,7 +9,13 @@ import pytest
 import trimesh
 
 from mosaic2d.errors import InputError
-from surface.mesh import closest_point, interpolate, load_mesh, mesh_report, smooth_normals
+from surface.mesh import (
+    closest_point,
+    interpolate,
+    load_mesh,
+    mesh_report,
+    smooth_normals,
+)
 
 from .conftest import grid, moebius
 
@@ -101,7 +107,8 @@ def test_nonmanifold_edge_is_counted(tmp_path):
     path = tmp_path / "fin.obj"
     path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in vertices)
                     + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces))
-    report = mesh_report(load_mesh(path))
+    with pytest.warns(UserWarning, match="1 non-manifold edge"):
+        report = mesh_report(load_mesh(path))
     assert report["nonmanifold_edges"] == 1 and report["faces"] == 3
     assert report["components"] == 1 and report["boundary_loops"] >= 1
 

@@ -6,11 +6,18 @@ import numpy as np
 import pytest
 import trimesh
 
-from surface.export import tile_colours, write_glb
+from surface.colour import palette_colours
+from surface.export import write_glb
 from surface.mesh import smooth_normals
 from surface.render import rasterise, render, write_png
 from surface.sampling import initial_points
-from surface.tilemesh import plane_frame, tile_areas, tile_normals, tile_slabs, triangulate_tiles
+from surface.tilemesh import (
+    plane_frame,
+    tile_areas,
+    tile_normals,
+    tile_slabs,
+    triangulate_tiles,
+)
 
 L_SHAPE = np.array([(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)], dtype=float)  # area 5, concave
 
@@ -96,7 +103,7 @@ def test_write_png_round_trip(tmp_path):
 
 def test_glb_round_trip(tmp_path):
     mesh, tiles, normals = _tiles_on_sphere(40)
-    colours = tile_colours(np.arange(len(tiles)) % 4, rng=0)
+    colours = palette_colours(np.arange(len(tiles)) % 4, rng=0)
     path = write_glb(tmp_path / "m.glb", mesh, tiles, normals, colours)
     scene = trimesh.load(path, process=False)
     geometry = list(scene.geometry.values())
@@ -119,12 +126,12 @@ def test_glb_round_trip(tmp_path):
         np.testing.assert_array_equal(rgb[0], colours[tile])  # ...the colour of the tile it was made from
 
 
-def test_tile_colours():
+def test_palette_colours():
     shapes = np.array([0, 1, 2, 0, 1, 2, 0])
-    a = tile_colours(shapes, rng=1)
+    a = palette_colours(shapes, rng=1)
     assert a.shape == (7, 3) and a.dtype == np.uint8
-    np.testing.assert_array_equal(a, tile_colours(shapes, rng=1))
+    np.testing.assert_array_equal(a, palette_colours(shapes, rng=1))
     assert not np.array_equal(a[0], a[3])  # per-tile variation
     assert np.abs(a[0].astype(int) - a[3]).max() < 40  # ...around one colour per shape
     palette = np.array([[10, 20, 30]], np.uint8)
-    np.testing.assert_allclose(tile_colours(shapes, 0, palette, variation=0.0), np.tile(palette, (7, 1)))
+    np.testing.assert_allclose(palette_colours(shapes, palette, 0, variation=0.0), np.tile(palette, (7, 1)))

@@ -1,0 +1,58 @@
+"""Ctrl-C that ends a run within a second, even inside compiled code.
+
+Python turns SIGINT into ``KeyboardInterrupt`` only when the main thread
+next runs bytecode, which a long compiled loop (numba, Qhull, GEOS) can
+delay by minutes. :func:`watched` therefore also hands every signal to a
+small watcher process through :func:`signal.set_wakeup_fd` (the byte is
+written by the C-level handler, without waiting for the interpreter); if the
+command has not ended ``grace`` seconds after a SIGINT, the watcher says so
+and terminates it. Outputs are written only after the computation, each
+atomically, so an interrupted run leaves no file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+
+#: The watcher: reads signal numbers from its pipe until the command closes it (ends) or a SIGINT comes, then
+#: gives the command ``grace`` seconds to end by itself before terminating it.
+_WATCHER = r"""
+import os, select, signal, sys, time
+fd, parent, grace = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+while True:
+    data = os.read(fd, 64)
+    if not data:
+        sys.exit(0)
+    if signal.SIGINT in data:
+        break
+end = time.monotonic() + grace
+while (left := end - time.monotonic()) > 0:
+    if select.select([fd], [], [], left)[0] and not os.read(fd, 64):
+        sys.exit(0)
+os.write(2, b"mosaicist: interrupted\n")
+os.kill(parent, signal.SIGTERM)
+"""
+
+GRACE_SECONDS = 1.0
+
+
+@contextlib.contextmanager
+def watched(grace: float = GRACE_SECONDS):
+    """Run the body with a watcher that ends the process ``grace`` s after an unanswered Ctrl-C."""
+    read, write = os.pipe()
+    os.set_blocking(write, False)
+    watcher = subprocess.Popen([sys.executable, "-S", "-c", _WATCHER, str(read), str(os.getpid()), str(grace)],
+                               pass_fds=(read,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                               start_new_session=True)
+    os.close(read)
+    previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+    try:
+        yield
+    finally:
+        signal.set_wakeup_fd(previous)
+        os.close(write)
+        watcher.wait()

@@ -1,0 +1,129 @@
+import numpy as np
+import shapely
+
+from mosaic2d.engine.partition import BARRIER, chordal_axis
+from mosaic2d.engine.placement import initial_state
+from mosaic2d.geometry import resample_ring, similarity
+from mosaic2d.invariants import overlapping_pairs
+from mosaic2d.plane import rectangle
+from mosaic2d.tilesets import convex, letters
+
+
+def _configuration(tiles, n, grow, seed):
+    domain = rectangle(6, 6)
+    state = initial_state(domain, tiles, n, np.random.default_rng(seed))
+    state = state.with_(scales=state.scales * grow)
+    polys = state.polygons(domain, tiles)
+    assert len(overlapping_pairs(polys)) == 0 and domain.contains(polys).all()
+    pts, lab = [], []
+    for i in range(n):
+        ring = resample_ring(tiles[state.shape[i]].vertices, 40)
+        pts.append(similarity(ring, state.scales[i], state.angles[i], state.centers[i]))
+        lab.append(np.full(len(ring), i))
+    barrier = domain.barrier_samples(0.05)
+    axis = chordal_axis(np.vstack(pts + [barrier]), np.concatenate(lab + [np.full(len(barrier), BARRIER)]))
+    return axis, polys, domain
+
+
+def test_cells_are_disjoint_and_contain_their_tiles():
+    for tiles, seed in [(convex(20, seed=1), 0), (letters("ACEGKMRSWZ"), 1)]:
+        axis, polys, domain = _configuration(tiles, 30, 3.0, seed)
+        cells = axis.cells(30)
+        assert shapely.is_valid(cells).all()
+        assert len(overlapping_pairs(cells)) == 0
+        assert shapely.covers(cells, polys).all()
+        assert shapely.covers(domain.geometry.buffer(1e-9), shapely.union_all(cells))
+
+
+def test_directed_segments_have_their_cell_on_the_left():
+    axis, polys, _ = _configuration(convex(10, seed=2), 20, 2.5, 3)
+    cells = axis.cells(20)
+    mid = 0.5 * (axis.start + axis.end)
+    e = axis.end - axis.start
+    normal = np.c_[-e[:, 1], e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+    probe = mid + 1e-6 * normal
+    inside = shapely.covers(cells[axis.label], shapely.points(probe))
+    assert inside.mean() > 0.99  # all but numerically degenerate slivers
+
+
+def test_triangle_classification_on_a_hand_made_case():
+    # two tiles (labels 0 and 1) facing each other: every chord separates 0 from 1
+    pts = np.array([[0, 0], [0, 1], [0, 2], [1, 0.5], [1, 1.5]], dtype=float)
+    lab = np.array([0, 0, 0, 1, 1])
+    axis = chordal_axis(pts, lab)
+    assert set(np.unique(axis.label)) == {0, 1}
+    # chord end points are midpoints of external edges or triangle centroids, all strictly between x=0 and x=1
+    xs = np.concatenate([axis.start[:, 0], axis.end[:, 0]])
+    assert np.all((xs > 0) & (xs < 1))
+    np.testing.assert_allclose(np.unique(np.round(xs, 9)), [0.5])
+    assert axis.adjacency().tolist() == [[0, 1]]
+
+
+def test_delaunay_matches_qhull_and_falls_back_on_float32_duplicates():
+    from scipy.spatial import Delaunay
+
+    from mosaic2d.engine.partition import _subdiv, delaunay
+
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    pts = np.r_[np.c_[np.cos(t), np.sin(t)], rng.uniform(-0.6, 0.6, (1500, 2))]
+    tri, nb = _subdiv(pts)  # the fast path is taken on this input
+    ref = Delaunay(pts)
+    assert {tuple(x) for x in np.sort(tri, 1)} == {tuple(x) for x in np.sort(ref.simplices, 1)}
+    # neighbours: the triangle across the edge opposite vertex k shares that edge
+    for i in range(0, len(tri), 37):
+        for k in range(3):
+            j = nb[i, k]
+            if j >= 0:
+                assert j != i and {tri[i, (k + 1) % 3], tri[i, (k + 2) % 3]} <= set(tri[j])
+    assert (nb >= 0).sum() == (ref.neighbors >= 0).sum()
+    # two points equal in float32 but not in float64: Qhull takes over and every point is kept
+    dup = np.r_[pts, pts[:1] + 1e-12]
+    assert _subdiv(dup) is None
+    tri2, _ = delaunay(dup)
+    assert len(np.unique(tri2)) == len(dup)
+
+
+def _reference_regions(axis, limit):
+    """Section 6.1's region growing as plain set iteration (the specification of the compiled search)."""
+    tri, lab, T = axis.triangles, axis.labels, len(axis.triangles)
+    own = lab[tri]
+    seed = np.flatnonzero((own[:, 0] == own[:, 1]) & (own[:, 1] == own[:, 2]) & (own[:, 0] >= 0))
+    region = set((own[seed, 0].astype(np.int64) * T + seed).tolist())
+    while True:
+        new = set()
+        for key in region:
+            tile, t = divmod(key, T)
+            for k in range(3):
+                a, b, across = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3], axis.neighbors[t, k]
+                reaches = lab[a] != tile and lab[b] != tile
+                if across >= 0 and not reaches and np.linalg.norm(axis.points[a] - axis.points[b]) >= limit:
+                    new.add(tile * T + int(across))
+        if new <= region:
+            return np.array(sorted(region))
+        region |= new
+
+
+def test_hole_region_growing_matches_the_set_iteration():
+    from mosaic2d.engine.partition import _grow_regions
+
+    axis, polys, _ = _configuration(convex(10, seed=4), 25, 2.0, 5)
+    for limit in (0.0, 0.05, 0.2):
+        got = _grow_regions(axis.triangles.astype(np.int64), axis.neighbors.astype(np.int64),
+                            axis.labels.astype(np.int64), axis.points, limit, 25)
+        np.testing.assert_array_equal(got, _reference_regions(axis, limit))
+    holes = axis.hole_regions(25)
+    inside = shapely.area(shapely.intersection(holes, polys)) / shapely.area(polys)
+    assert inside.min() > 0.999  # a tile's vacancy contains the tile
+
+
+def test_adjacency_is_every_pair_of_tiles_joined_by_a_delaunay_edge():
+    axis, _, _ = _configuration(convex(10, seed=4), 25, 2.0, 5)
+    joined = set()
+    for t in axis.triangles:
+        for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+            i, j = sorted((int(axis.labels[a]), int(axis.labels[b])))
+            if i != j and i >= 0:
+                joined.add((i, j))
+    assert len(joined) > 25  # tiles have several neighbours each
+    assert {tuple(p) for p in axis.adjacency().tolist()} == joined

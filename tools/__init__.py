@@ -1,0 +1,1 @@
+"""Developer scripts of the repository (not installed): the README's generated tables, the report's browser check."""
