@@ -122,10 +122,9 @@ def sparrow_fixed_size(domain, tiles, *, tile_size: float = 1.0, seed: int = 0, 
     ``seconds``. The strip layout is returned, with our run's coverage,
     seconds and tile count in ``stats["ours"]``.
     """
-    from mosaic2d.engine import pack
-    from mosaic2d.realtiles.fixed_size import real_tiles
+    from mosaic2d.realtiles.fixed_size import pack_real
 
-    ours = pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size), **options)
+    ours = pack_real(domain, tiles, tile_size=tile_size, seed=seed, **options)
     strip = strip_pack(ours, seconds=seconds, seed=seed, workers=workers)
     strip.stats["ours"] = {"coverage": ours.coverage, "seconds": ours.stats["seconds"], "n_tiles": len(ours)}
     return strip

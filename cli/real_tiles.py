@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Callable
 
 from mosaic2d.errors import InputError
-
 from mosaic2d.realtiles.fixed_size import (
     RealTiles,
     bill_of_materials,
@@ -110,15 +109,3 @@ def summary(layout) -> str:
     rows = bill_of_materials(layout)
     return (f", fixed size: {sum(r[1] for r in rows)} tiles of {len(rows)} shapes at their real size "
             f"({stats['thinned']} thinned, {stats['replaced']} replaced, {stats['dropped']} dropped)")
-
-
-
-def pack_fixed_size(domain, tiles: TileSet, *, tile_size: float = 1.0, seed: int = 0, **options):
-    """The engine with real tiles of ``tile_size`` (``mosaicist pack --fixed-size``), for the comparison suites.
-
-    The tile count follows from the room (:meth:`RealTiles.count`); ``options``
-    are the engine's keyword arguments.
-    """
-    from mosaic2d.engine.pipeline import pack
-
-    return pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size), **options)

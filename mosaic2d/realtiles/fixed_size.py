@@ -348,3 +348,14 @@ def size_problems(doc: dict) -> list[str]:
     if over:
         problems.append("more tiles than the inventory has: " + ", ".join(f"{n} {c} > {lim}" for n, c, lim in over))
     return problems
+
+
+def pack_real(domain, tiles: TileSet, *, tile_size: float = 1.0, seed: int = 0, **options):
+    """The engine with real tiles of ``tile_size`` (``mosaicist pack --fixed-size``): one call, as the suites run it.
+
+    The tile count follows from the room (:meth:`RealTiles.count`); ``options``
+    are the engine's keyword arguments.
+    """
+    from ..engine import pack
+
+    return pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size), **options)
