@@ -18,7 +18,7 @@ from cli.comparison.execute import Job, run_jobs
 from cli.comparison.figures import Summary, outcome
 from cli.comparison.plots import draw
 from cli.comparison.report import ours, status, write_report
-from cli.comparison.store import Store, job_key, package_version
+from cli.comparison.store import Store, code_version, config_digest, job_key
 from cli.comparison.suite import check_inputs, load_suite, shipped_suites
 from mosaic2d.errors import InputError
 from mosaic2d.io.files import check_writable
@@ -34,19 +34,35 @@ def add_args(p):
                                        "e.g. tcp://host:8786 (instead of --jobs)")
     p.add_argument("--seeds", type=positive_int, help="run every run with seeds 1..K instead of the suite's")
     p.add_argument("--force", action="store_true", help="rerun every job, even those finished before")
+    p.add_argument("--reuse", action="store_true",
+                   help="reuse a finished job of the same configuration made by other code (the report counts them) "
+                        "instead of rerunning it: to rebuild a report, or add a run, after a code change")
     p.add_argument("--data", help="folder {data} stands for in the suite (default the suite's, ../shared/data)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _command(args) -> str:
     """The command that makes this report (where the jobs ran does not change their results)."""
-    return " ".join(["mosaicist compare", args.suite] + ([f"--seeds {args.seeds}"] if args.seeds else []))
+    return " ".join(["mosaicist compare", args.suite] + ([f"--seeds {args.seeds}"] if args.seeds else [])
+                    + (["--reuse"] if args.reuse else []))
 
 
 def _size(job: Job) -> int:
     """How big a job is, to start the big ones first: its tile count, else its picture's pixels."""
     w, h = job.config["inputs"].get("size", (0, 0))
     return job.config["n"] or w * h
+
+
+def _reused(suite, keys: dict, store: Store) -> dict:
+    """``{(run, seed): key}`` of the jobs not finished by today's code that other code finished (``--reuse``)."""
+    found = store.finished_by_config()
+    reused = {}
+    for run in suite.runs:
+        for seed in run.seeds:
+            other = found.get(config_digest(run.config(seed)))
+            if not store.finished(keys[run.id, seed]) and other is not None:
+                reused[run.id, seed] = other
+    return reused
 
 
 def run(args) -> int:
@@ -59,8 +75,12 @@ def run(args) -> int:
         raise InputError("is a file, expected a folder", str(out))
     out.mkdir(parents=True, exist_ok=True)
     check_writable(out / "report.html")
-    store, version = Store(out), package_version()
+    store, version = Store(out), code_version()
+    if args.reuse and args.force:
+        raise InputError("give --reuse or --force, not both", "--reuse")
     keys = {(run.id, seed): job_key(run.config(seed), version) for run in suite.runs for seed in run.seeds}
+    reused = _reused(suite, keys, store) if args.reuse else {}
+    keys.update(reused)
     jobs = {keys[run.id, seed]: Job(keys[run.id, seed], run.config(seed)) for run in suite.runs for seed in run.seeds}
     names = {key: f"{run_id} seed {seed}" for (run_id, seed), key in reversed(keys.items())}  # a shared job: first run
     todo = [job for key, job in jobs.items() if args.force or not store.finished(key)]
@@ -80,7 +100,8 @@ def run(args) -> int:
                  for run in suite.runs}
     plots = [draw(plot, summaries, out / "plots") for plot in suite.plots]
     carried = {o.carried for s in summaries.values() for o in s.good if o.carried}
-    meta = {"version": version, "command": _command(args), **({"carried": sorted(carried)} if carried else {})}
+    meta = {"version": version, "command": _command(args), **({"carried": sorted(carried)} if carried else {}),
+            **({"reused": len(reused)} if reused else {})}
     write_report(suite, summaries, plots, meta, out)
     for s in summaries.values():
         paper = "" if s.run.paper is None else f" (paper {s.run.paper.value:g})"

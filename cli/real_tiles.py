@@ -23,7 +23,7 @@ from mosaic2d.realtiles.fixed_size import (
 )
 from mosaic2d.tiles import TileSet
 
-from .common import unit_float, writable
+from .common import non_negative_float, non_negative_int, unit_float, writable
 
 #: Output option -> suffix.
 OUTPUTS = {"bom": ".csv", "sheet": ".svg"}
@@ -43,6 +43,13 @@ def add_args(p, unit: str) -> None:
     g.add_argument("--inventory", metavar="FILE",
                    help='JSON of the tiles available: {"shape": count, ...} or {"shape": {"count": n, "size": s}}'
                         " (size: relative linear size; no count: unlimited); only the shapes listed are used")
+    g.add_argument("--compact", type=non_negative_float, default=0.0, metavar="SECONDS",
+                   help="with --fixed-size, then add tiles for this many seconds: one more tile at a time in the "
+                        "largest hole, the overlaps it makes pushed apart by local moves, kept only if overlap-free "
+                        "(default 0: off; a time budget depends on the machine's speed, see --compact-tries)")
+    g.add_argument("--compact-tries", type=non_negative_int, default=None, metavar="N",
+                   help="with --compact, try at most N insertions (the same N and --seed give the same result "
+                        "when the time budget is not reached first)")
     g.add_argument("--bom", metavar="CSV", help="bill of materials of --fixed-size: tiles per shape (.csv)")
     g.add_argument("--sheet", metavar="SVG", help="numbered placement sheet of --fixed-size (.svg)")
 
@@ -62,6 +69,8 @@ def targets(args, others=()) -> dict[str, Path]:
                 raise InputError("needs --fixed-size", f"--{option}")
         if args.size_tolerance:
             raise InputError("needs --fixed-size", "--size-tolerance")
+        if args.compact or args.compact_tries is not None:
+            raise InputError("needs --fixed-size", "--compact" if args.compact else "--compact-tries")
     return checked_paths(given, others)
 
 
@@ -90,7 +99,7 @@ def real(args, tiles: TileSet) -> RealTiles | None:
     if not args.fixed_size:
         return None
     inventory = read_inventory(args.inventory, tiles) if args.inventory else None
-    return real_tiles(tiles, args.tile_size or 1.0, inventory, args.size_tolerance)
+    return real_tiles(tiles, args.tile_size or 1.0, inventory, args.size_tolerance, args.compact, args.compact_tries)
 
 
 def files(layout, paths: dict[str, Path], sheet: Callable[[object], str]) -> list[tuple[Path, str]]:
@@ -104,8 +113,11 @@ def files(layout, paths: dict[str, Path], sheet: Callable[[object], str]) -> lis
 
 
 def summary(layout) -> str:
-    """``, fixed size: N tiles of K shapes at their real size (T thinned, R replaced, D dropped)``."""
+    """``, fixed size: N tiles of K shapes at their real size (T thinned, R replaced, D dropped[, C added ...])``."""
     stats = layout.stats["fixed_size"]
     rows = bill_of_materials(layout)
+    compacted = stats.get("compaction")
+    more = (f", {compacted['inserted']} added by compaction from {100 * compacted['coverage_before']:.2f}%"
+            if compacted else "")
     return (f", fixed size: {sum(r[1] for r in rows)} tiles of {len(rows)} shapes at their real size "
-            f"({stats['thinned']} thinned, {stats['replaced']} replaced, {stats['dropped']} dropped)")
+            f"({stats['thinned']} thinned, {stats['replaced']} replaced, {stats['dropped']} dropped{more})")

@@ -76,9 +76,7 @@ def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndar
     area = 0.5 * np.abs((x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1))
     half = SLAB * np.sqrt(area)
     radius = np.hypot(x, y).max(axis=1)
-    pairs = _candidates(centers, radius + half)
-    if among is not None:
-        pairs = pairs[among[pairs].any(axis=1)]
+    pairs = _candidates(centers, radius + half, among)
     if len(pairs) == 0:
         return pairs
     xyz = centers[:, None] + flat[..., :1] * u[:, None] + flat[..., 1:] * v[:, None]
@@ -97,9 +95,20 @@ def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndar
     return pairs[hit]
 
 
-def _candidates(centers: np.ndarray, reach: np.ndarray) -> np.ndarray:
-    """Pairs ``i < j`` closer than the sum of their reaches, sorted, ``(p, 2)``."""
-    pairs = cKDTree(centers).query_pairs(2.0 * float(reach.max()), output_type="ndarray").astype(np.int64)
+def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
+    """Pairs ``i < j`` closer than the sum of their reaches (with one of ``among``, if given), sorted, ``(p, 2)``."""
+    tree, r = cKDTree(centers), 2.0 * float(reach.max())
+    if among is None or 2 * among.sum() > len(among):  # most tiles: all pairs at once, then those with one
+        pairs = tree.query_pairs(r, output_type="ndarray").astype(np.int64)
+        pairs = pairs if among is None else pairs[among[pairs].any(axis=1)]
+    else:
+        some = np.flatnonzero(among)
+        near = tree.query_ball_point(centers[some], r) if len(some) else []
+        other = np.concatenate([np.asarray(k, dtype=np.int64) for k in near]) if len(some) else np.empty(0, np.int64)
+        first = np.repeat(some, [len(k) for k in near])
+        key = np.unique(np.minimum(first, other) * len(centers) + np.maximum(first, other))
+        pairs = np.c_[key // len(centers), key % len(centers)]
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
     if len(pairs) == 0:
         return np.empty((0, 2), dtype=np.int64)
     d = np.linalg.norm(centers[pairs[:, 0]] - centers[pairs[:, 1]], axis=1)

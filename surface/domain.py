@@ -50,6 +50,7 @@ from mosaic2d.layout import PlacedTile
 from .barriers import barrier_segments, sample_segments
 from .collision import collisions
 from .directions import AXIS_1, AXIS_2, direction_field, field_angles, tangent_frames
+from .memo import PointMemo
 from .mesh import closest_point, interpolate, load_mesh, refined, smooth_normals, vertex_normals
 from .sampling import initial_points
 from .sizing import desired_tile_size
@@ -173,21 +174,16 @@ class SurfaceDomain:
         many times per step, in different subsets.
         """
         points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
-        keys = [row.tobytes() for row in points]
-        memo = self._cache.setdefault("points", {})
-        if len(memo) > 200_000:  # bounded memory; never between finding what is missing and reading it back
-            memo.clear()
-        missing = [k for k, key in enumerate(keys) if key not in memo]
-        if missing:
-            p, face, bary = closest_point(self.mesh, points[missing])
-            normal = smooth_normals(self.mesh, face, bary)
-            for k, row in enumerate(missing):
-                memo[keys[row]] = (p[k], face[k], bary[k], normal[k])
-        hits = [memo[key] for key in keys]
-        if not hits:
-            return np.empty((0, 3)), np.empty(0, dtype=int), np.empty((0, 3)), np.empty((0, 3))
-        p, face, bary, normal = (np.array(x) for x in zip(*hits))
-        return p, face, bary, normal
+        if len(points) == 0:
+            return np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty((0, 3)), np.empty((0, 3))
+        if "points" not in self._cache:
+            self._cache["points"] = PointMemo(self._closest)
+        return self._cache["points"](points)
+
+    def _closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`locate` computed: closest point, face, barycentric coordinates, smooth normal."""
+        p, face, bary = closest_point(self.mesh, points)
+        return p, face, bary, smooth_normals(self.mesh, face, bary)
 
     def frames(self, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unit normal and reference tangent frame ``(n, f1, f2)`` at surface points, each ``(m, 3)``."""
@@ -473,18 +469,24 @@ class SurfaceDomain:
         Per point: chart origin ``o (m, 3)``, normal ``nc (m, 3)``, axes
         ``basis (m, 2, 3)``, and a start ``x (m, 3)`` near the surface. The
         patch under a chart is a height field (normals within ``chart_angle``),
-        so Newton steps along the tangent plane converge in a few iterations;
+        so Newton steps along the tangent plane converge in a few iterations
+        (each point's own: its answer does not depend on the others mapped
+        with it, so a batch gives what one call per point gives);
         the direction is lifted from the chart plane into the tangent plane
         along the chart normal (the inverse of the projection ``to_chart``
         applied), so a tile that does not move keeps its pose exactly.
         """
-        scale = 1.0 + np.abs(c2).max(initial=0.0)
-        for _ in range(8):
-            p, _, _, n = self.locate(x)
-            r = c2 - np.einsum("ijk,ik->ij", basis, p - o)
-            if np.abs(r).max(initial=0.0) < 1e-10 * scale:
+        scale = 1.0 + np.abs(c2).max(axis=1, initial=0.0)
+        p, n = np.empty_like(x), np.empty_like(x)
+        todo = np.arange(len(x))
+        for _ in range(8):  # a point stops once its own residual vanishes: its answer is its own alone
+            p[todo], _, _, n[todo] = self.locate(x[todo])
+            r = c2[todo] - np.einsum("ijk,ik->ij", basis[todo], p[todo] - o[todo])
+            moving = np.abs(r).max(axis=1) >= 1e-10 * scale[todo]
+            todo, r = todo[moving], r[moving]
+            if len(todo) == 0:
                 break
-            x = p + _lift(np.einsum("ij,ijk->ik", r, basis), n, nc)
+            x[todo] = p[todo] + _lift(np.einsum("ij,ijk->ik", r, basis[todo]), n[todo], nc[todo])
         n = self.frames(p)[0]
         u2 = np.cos(a2)[:, None] * basis[:, 0] + np.sin(a2)[:, None] * basis[:, 1]
         return p, self.angles_of(p, _unit(_lift(u2, n, nc)))

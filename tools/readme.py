@@ -140,9 +140,10 @@ _STAGE_SECONDS = ("partition_s", "containment_s", "verification_s", "combinatori
 
 #: Generated README part -> what it shows.
 BLOCKS: dict[str, Block] = {
-    "paper": Block("paper", ("run", "paper", "source", "ours", *_STAGES, "tiles", "seconds", "seeds"),
+    "paper": Block("paper", ("run", "paper", "source", "ours", *_STAGES, "grow", "tiles", "size_share", "seconds",
+                             "seeds"),
                    note="ours: mean ± sample standard deviation of the coverage over the seeds; the stage columns "
-                        "are the coverage after that stage"),
+                        "are the coverage after that stage of the paper's Algorithm 1, grow after the final growth (ours)"),
     "pack": Block("pack", ("run", "coverage", "seconds", *_STAGE_SECONDS[:3], "steps", "step_ms", "peak_mb"),
                   note="seconds: median of three timed runs, each job in a process of its own"),
     "scale": Block("scale", ("run", "coverage", "seconds", *_STAGE_SECONDS[:3], "steps", "step_ms", "peak_mb"),
@@ -150,7 +151,11 @@ BLOCKS: dict[str, Block] = {
     "cvt": Block("cvt", ("run", "method", "paper", "source", "ours", "tiles", "seconds")),
     "classic": Block("classic", ("run", "size", "tiles", "coverage", "energy", "layers", "paper", "source", "ours",
                                  "measure")),
-    "surface": Block("surface", ("run", "paper", "source", "ours", *_STAGES, "tiles", "size_share", "seconds")),
+    "surface-timing": Block("surface-timing", ("run", "coverage", "seconds", *_STAGE_SECONDS),
+                            note="the engine alone (no picture, GLB or mesh refinement), a process per job after a "
+                                 "warm-up; seconds per engine stage"),
+    "surface": Block("surface", ("run", "paper", "source", "ours", *_STAGES, "grow", "tiles", "size_share", "seconds"),
+                     note="the stage columns are the coverage after that stage, grow after the final growth (ours)"),
     "diversity": Block("diversity", ("run", "shapes", "tiles", "coverage", "top_share", "top_fair", "distinct",
                                      "entropy", "seconds"),
                        note="fair share = 1 / shapes in the set"),
@@ -225,6 +230,9 @@ def table(block: Block, reports: Reports) -> str:
         lines += ["", f"The seconds of {count} of these {len(jobs)} jobs are carried from the earlier harness's "
                       f"reports ({'; '.join(carried)}); the other jobs were timed by this one."
                   if count < len(jobs) else f"Seconds carried from the earlier harness's reports: {'; '.join(carried)}."]
+    if report.get("reused"):
+        lines += ["", f"{report['reused']} of the report's jobs were made by earlier code than its version "
+                      f"({report['version']}) and reused (`--reuse`); the others were run by it."]
     return "\n".join(lines) + "\n"
 
 

@@ -5,7 +5,7 @@ A *suite* (:mod:`cli.comparison.suite`) lists runs: a method of
 paper's published figure with its source. :mod:`cli.comparison.execute` runs
 every (run, seed) job in this process, in local processes or on a Dask
 cluster, and keeps each finished job in a cache keyed by a hash of its
-configuration and the package version (:mod:`cli.comparison.store`).
+configuration and of the code that makes layouts (:mod:`cli.comparison.store`).
 :mod:`cli.comparison.figures` recomputes every number from the saved layouts
 after checking each of them, and :mod:`cli.comparison.report` and
 :mod:`cli.comparison.plots` write the report. ``mosaicist compare`` is the

@@ -90,8 +90,9 @@ class Outcome:
         return {k: v for k, v in out.items() if v is not None}
 
 
-#: Engine stages whose seconds a layout records (``stats.timing``, :class:`mosaic2d.timing.StageTimer`).
-STAGE_SECONDS = ("partition", "containment", "verification", "combinatorics")
+#: Engine stages whose seconds a layout records (``stats.timing``, :class:`mosaic2d.timing.StageTimer`); ``step`` is
+#: what a relaxation step spends outside the others (charts, their samples, mapping tiles back), ``grow`` the final growth.
+STAGE_SECONDS = ("partition", "containment", "verification", "step", "combinatorics", "grow")
 
 
 def stage_figures(doc: dict) -> tuple[dict[str, float], dict[str, float]]:
@@ -119,14 +120,17 @@ def diversity_figures(shapes: Counter, names: list[str]) -> dict[str, float]:
 
 
 def real_tile_figures(layout) -> dict[str, float]:
-    """Real fixed-size tiles: bill of materials total and shapes, largest relative area error, what was changed."""
+    """Real fixed-size tiles: bill of materials total and shapes, largest relative area error, what was changed
+    (and what the compaction did: ``compaction_inserted``, ``compaction_coverage_before``, ...)."""
     from mosaic2d.realtiles.fixed_size import bill_of_materials
 
     areas = layout.params["fixed_size"]["real_area"]
     error = max((abs(t.area / areas[t.shape] - 1.0) for t in layout.tiles), default=0.0)
     bom = bill_of_materials(layout)
+    fixed = dict(layout.stats.get("fixed_size", {}))
+    compacted = fixed.pop("compaction", None) or {}  # off: None
     return {"bom_total": sum(r[1] for r in bom), "bom_shapes": len(bom), "max_area_error": float(error),
-            "initial_tiles": layout.params["n"], **layout.stats.get("fixed_size", {})}
+            "initial_tiles": layout.params["n"], **fixed, **{f"compaction_{k}": v for k, v in compacted.items()}}
 
 
 @lru_cache(maxsize=8)

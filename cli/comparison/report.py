@@ -21,7 +21,7 @@ import cv2
 
 from mosaic2d.io.files import write_atomic
 
-from .figures import Summary
+from .figures import STAGE_SECONDS, Summary
 from .methods import METHODS
 from .suite import PAPER_METRICS, Suite
 
@@ -109,6 +109,25 @@ def _cells(s: Summary) -> list[str]:
             _number(s.mean("coverage")), _number(s.average("tiles"), 0), _number(s.average("seconds"), 1), status(s)]
 
 
+#: Columns of the seconds-per-stage table: the job's seconds, then each engine stage's (``STAGE_s``), steps, ms a step.
+_STAGE_HEADER = ("run", "seconds", *STAGE_SECONDS, "steps", "ms a step")
+#: What the seconds-per-stage table says it shows.
+_STAGE_NOTE = ("Seconds of each engine stage as the layout records them (``stats.timing``: exclusive wall-clock "
+               "seconds, a nested stage charged to itself alone; `step` is the rest of a relaxation step: charts, "
+               "samples, mapping tiles back), means over the seeds that succeeded.")
+
+
+def _stage_rows(suite: Suite, summaries: dict[str, Summary]) -> list[list[str]]:
+    """The seconds-per-stage table, one row per run whose layouts record engine stages (none: no table)."""
+    out = []
+    for r in suite.runs:
+        f = summaries[r.id].figures()
+        if any(f"{k}_s" in f for k in STAGE_SECONDS):
+            out.append([r.label, _number(f.get("seconds"), 1), *(_number(f.get(f"{k}_s"), 1) for k in STAGE_SECONDS),
+                        _number(f.get("steps"), 0), _number(f.get("step_ms"), 0)])
+    return out
+
+
 def markdown(suite: Suite, summaries: dict[str, Summary], plots: list[Path], meta: dict) -> str:
     lines = [f"# {suite.title}", "", suite.description, "", _provenance(meta), ""]
     for figure, runs in suite.figures().items():
@@ -118,6 +137,10 @@ def markdown(suite: Suite, summaries: dict[str, Summary], plots: list[Path], met
         if failures:
             lines += [""] + [f"- **FAILED** `{r.id}` seed {o.seed}: {o.error}" for r, o in failures]
         lines.append("")
+    stages = _stage_rows(suite, summaries)
+    if stages:
+        lines += ["## Seconds per stage", "", _STAGE_NOTE, "", "| " + " | ".join(_STAGE_HEADER) + " |",
+                  "|" + " --- |" * len(_STAGE_HEADER)] + ["| " + " | ".join(row) + " |" for row in stages] + [""]
     lines += ["## Plots", ""] + [f"![{p.stem}](plots/{p.name})" for p in plots]
     return "\n".join(lines) + "\n"
 
@@ -128,8 +151,10 @@ def _provenance(meta: dict) -> str:
             "recomputed from the saved layouts, each checked for overlaps and containment; seconds are the "
             "workers' own (the method call alone, the median of a run's repeats), means and sample standard "
             "deviations over the seeds listed."
-            + (f" The seconds of {len(carried)} jobs are carried from earlier reports, as each job's record says "
-               f"({'; '.join(carried)})." if carried else ""))
+            + (f" Some jobs' seconds are carried from earlier reports, as each job's record says "
+               f"({'; '.join(carried)})." if carried else "")
+            + (f" {meta['reused']} jobs were made by earlier code than this report's and reused (`--reuse`): "
+               "their layouts are checked and scored by this version, but were not rerun." if meta.get("reused") else ""))
 
 
 def _data_uri(png: bytes) -> str:
@@ -194,6 +219,13 @@ def page(suite: Suite, summaries: dict[str, Summary], plots: list[Path], meta: d
         out.append("</table></div>")
         if failures:
             out.append('<ul class="errors">' + "".join(failures) + "</ul>")
+    stages = _stage_rows(suite, summaries)
+    if stages:
+        out += ["<h2>Seconds per stage</h2>", f"<p>{esc(_STAGE_NOTE)}</p>",
+                '<div class="wide"><table><tr>' + "".join(f"<th>{h}</th>" for h in _STAGE_HEADER) + "</tr>"]
+        out += ["<tr>" + "".join(f'<td class="{"num" if k else ""}">{esc(c)}</td>' for k, c in enumerate(row))
+                + "</tr>" for row in stages]
+        out.append("</table></div>")
     if plots:
         out += ["<h2>Plots</h2>", '<div class="plots">']
         out += [f'<a href="plots/{p.name}"><img src="{_data_uri(p.read_bytes())}" alt="{esc(p.stem)}"></a>'

@@ -99,12 +99,18 @@ def _place(engine, state: TileState, changes: dict) -> TileState:
         keep = keep & ~bad
 
 
-def _matched_pose(engine, part, region, shape_angle: float, shrink: float):
-    """Domain pose of a meta object matched to a hole region of a chart."""
-    c2 = _anchor(region)
-    scale = shrink * np.sqrt(region.area)
-    [(center, angle)] = engine.domain.from_charts([part.chart], [c2[None]], [np.array([shape_angle])])
-    return center[0], float(angle[0]), scale
+def _matched_poses(engine, matches: list, shrink: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Domain poses of meta objects matched to hole regions, all in one ``Domain.from_charts`` call.
+
+    ``matches``: ``(part, region, shape_angle)`` per match, the region in
+    its chart partition's coordinates. Returns centres ``(m, d)``, angles and
+    scales ``(m,)``: each at its region's anchor, ``shrink`` times the
+    region's size.
+    """
+    back = engine.domain.from_charts([part.chart for part, _, _ in matches], [_anchor(r)[None] for _, r, _ in matches],
+                                     [np.array([a]) for _, _, a in matches])
+    scales = shrink * np.sqrt(np.array([r.area for _, r, _ in matches]))
+    return np.vstack([c for c, _ in back]), np.concatenate([a for _, a in back]), scales
 
 
 def assign(matcher, regions, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -157,42 +163,62 @@ def permute(engine, state: TileState, matcher, shrink: float = 0.5, block: int =
     For every colour class of the adjacency graph (tiles joined by a
     Delaunay edge are adjacent, section 6.1), the cost of putting tile ``t``'s
     meta object into tile ``r``'s hole region is their shape-matching score
-    (section 6.3); the minimum-cost assignment is applied.
+    (section 6.3); the minimum-cost assignment is applied. The graph and its
+    classes span every chart (:func:`tile_adjacency`): a shape-matching score
+    is intrinsic to a region, so a tile's meta object may move to a region of
+    another chart, where it is placed in that chart. On a surface the
+    assignment thus chooses among as many tiles as in the plane, not among
+    the few of one chart's class.
 
     Notes
     -----
     Simplification for scale: the paper assigns over a whole class; here a
     class is split into spatial blocks of at most ``block`` tiles
-    (:func:`spatial_blocks`), each assigned on its own, so a hole is scored
-    only against tiles near it and the cost grows linearly with the tile
-    count (``block=0``: one assignment per class, as in the paper).
+    (:func:`spatial_blocks`, on the tiles' domain positions), each assigned
+    on its own, so a hole is scored only against tiles near it and the cost
+    grows linearly with the tile count (``block=0``: one assignment per
+    class, as in the paper).
     """
-    changes = {}
     parts = engine.partitions(state)
-    joint = parts[0].axis.adjacency() if parts else np.empty((0, 2), dtype=int)
-    for part, regions in zip(parts, engine.hole_regions(parts)):
-        pos = part.pos
-        local_of = np.full(len(part.chart.support), -1)
-        local_of[pos] = np.arange(len(pos))
-        adj = joint - part.base
-        adj = adj[((adj >= 0) & (adj < len(local_of))).all(axis=1)]
-        adj = local_of[adj].reshape(-1, 2)
-        adj = adj[(adj >= 0).all(axis=1)]
-        empty = shapely.is_empty(regions)
-        for cls in colour_classes(adj, len(pos)):
-            cls = cls[~empty[pos[cls]]]
-            for group in spatial_blocks(part.c2[pos[cls]], block):
-                group = cls[group]
-                if len(group) < 2:
-                    continue
-                tiles = part.chart.tiles[group]
-                shapes = state.shape[tiles]
-                cols, angle = assign(matcher, regions[pos[group]], shapes)
-                for r, t in enumerate(cols):
-                    if shapes[t] != shapes[r]:
-                        center, ang, scale = _matched_pose(engine, part, regions[pos[group[r]]], angle[r], shrink)
-                        changes[int(tiles[r])] = (shapes[t], center, ang, min(scale, state.scales[tiles[r]]))
-    return _place(engine, state, changes)
+    chart_of = np.full(len(state), -1)
+    region = np.full(len(state), None, dtype=object)
+    for c, (part, regions) in enumerate(zip(parts, engine.hole_regions(parts))):
+        chart_of[part.chart.tiles] = c
+        region[part.chart.tiles] = regions[part.pos]
+    usable = chart_of >= 0
+    usable[usable] = ~shapely.is_empty(region[usable].astype(object))
+    moves, matches = [], []
+    for cls in colour_classes(tile_adjacency(parts), len(state)):
+        cls = cls[usable[cls]]
+        for group in spatial_blocks(state.centers[cls], block):
+            tiles = cls[group]
+            if len(tiles) < 2:
+                continue
+            shapes = state.shape[tiles]
+            cols, angle = assign(matcher, region[tiles], shapes)
+            for r, t in enumerate(cols):
+                if shapes[t] != shapes[r]:
+                    moves.append((int(tiles[r]), shapes[t]))
+                    matches.append((parts[chart_of[tiles[r]]], region[tiles[r]], angle[r]))
+    return _place(engine, state, _changes(engine, state, moves, matches, shrink))
+
+
+def tile_adjacency(parts) -> np.ndarray:
+    """Pairs of tiles joined by a Delaunay edge within one chart, over all charts, ``(m, 2)`` tile indices.
+
+    The joint triangulation labels support tile ``k`` of a chart ``base + k``
+    (:class:`~mosaic2d.engine.pipeline.ChartPartition`); an edge between two
+    charts laid side by side is no adjacency and is dropped.
+    """
+    if not parts:
+        return np.empty((0, 2), dtype=np.int64)
+    tile_of = np.concatenate([p.chart.support for p in parts]).astype(np.int64)
+    chart_of = np.repeat(np.arange(len(parts)), [len(p.chart.support) for p in parts])
+    joint = parts[0].axis.adjacency()
+    joint = joint[(joint < len(tile_of)).all(axis=1)]
+    joint = joint[chart_of[joint[:, 0]] == chart_of[joint[:, 1]]]
+    pairs = tile_of[joint]
+    return pairs[pairs[:, 0] != pairs[:, 1]]
 
 
 def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: float = 0.5) -> TileState:
@@ -203,7 +229,7 @@ def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: f
     best-matching meta object of the whole set, at its matched orientation
     (with ``EngineParams.diversity``, best by :class:`~mosaic2d.engine.diversity.ShapeBudget`'s cost).
     """
-    changes = {}
+    moves, matches = [], []
     budget = engine.shape_budget(state)
     parts = engine.partitions(state)
     for part, regions in zip(parts, engine.hole_regions(parts)):
@@ -216,9 +242,21 @@ def replace(engine, state: TileState, matcher, fraction: float = 0.25, shrink: f
         for k in worst[np.isfinite(ratio[worst])]:
             score, angle = matcher.scores(regions[k])
             best = budget.choose(score, area[k], current=int(state.shape[tiles[k]]))
-            center, ang, scale = _matched_pose(engine, part, regions[k], angle[best], shrink)
-            changes[int(tiles[k])] = (best, center, ang, min(scale, state.scales[tiles[k]]))
-    return _place(engine, state, changes)
+            moves.append((int(tiles[k]), best))
+            matches.append((part, regions[k], angle[best]))
+    return _place(engine, state, _changes(engine, state, moves, matches, shrink))
+
+
+def _changes(engine, state: TileState, moves: list, matches: list, shrink: float) -> dict:
+    """``{tile: (shape, center, angle, scale)}`` of tiles ``moves`` ``(tile, new shape)`` put in their ``matches``.
+
+    A changed tile is never larger than it was.
+    """
+    if not moves:
+        return {}
+    centers, angles, scales = _matched_poses(engine, matches, shrink)
+    return {t: (shape, c, float(a), min(float(k), state.scales[t]))
+            for (t, shape), c, a, k in zip(moves, centers, angles, scales)}
 
 
 def uncovered_holes(region, tile_polygons, opening: float, min_area: float) -> list:
@@ -255,7 +293,7 @@ def fill_holes(engine, state: TileState, matcher, min_area: float = 0.5, opening
     """
     mean_area = float(np.mean(state.scales**2))  # meta objects have unit area
     budget = engine.shape_budget(state)
-    added = []
+    found = []  # (chart, shape, scale, chart angle, chart centre) of every new tile
     for part in engine.partitions(state):
         chart_polys = engine.chart_polygons(part)
         holes = uncovered_holes(part.chart.region, chart_polys, opening * engine.base_size, min_area * mean_area)
@@ -268,11 +306,15 @@ def fill_holes(engine, state: TileState, matcher, min_area: float = 0.5, opening
                                          samples=engine.params.samples)
             except ValueError:
                 continue
-            [(center, ang)] = engine.domain.from_charts([part.chart], [c[None]], [np.array([a])])
-            s = min(s, float(engine.desired(TileState(np.array([best]), center, ang, np.array([s])))[0]))
-            added.append((best, center[0], float(ang[0]), s))
-    if not added:
+            found.append((part.chart, best, s, a, c))
+    if not found:
         return state
+    back = engine.domain.from_charts([f[0] for f in found], [f[4][None] for f in found],
+                                     [np.array([f[3]]) for f in found])
+    shape, size = np.array([f[1] for f in found]), np.array([f[2] for f in found])
+    centers, angles = np.vstack([c for c, _ in back]), np.concatenate([a for _, a in back])
+    size = np.minimum(size, engine.desired(TileState(shape, centers, angles, size)))
+    added = [(b, c, float(a), float(k)) for b, c, a, k in zip(shape, centers, angles, size)]
     k = len(state)
     grown = TileState(np.concatenate([state.shape, [a[0] for a in added]]),
                       np.vstack([state.centers, [a[1] for a in added]]),

@@ -277,10 +277,6 @@ def _subdiv(points):
         return None
     p32 = np.ascontiguousarray((points - lo) * (_FRAME / extent), dtype=np.float32)
     key = p32.view(np.uint64)[:, 0]
-    order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
-    if (sorted_key[1:] == sorted_key[:-1]).any():
-        return None  # two points equal in float32
     # a bounding rectangle far larger than the points puts Subdiv2D's virtual vertices far away, so that
     # they do not cut off thin triangles along the hull
     mid = 0.5 * (p32.min(axis=0) + p32.max(axis=0))
@@ -292,30 +288,93 @@ def _subdiv(points):
     except cv2.error:  # seen on 4,753-tile surfaces (charts side by side): Qhull instead
         return None
     corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
-    at = np.minimum(np.searchsorted(sorted_key, corners), len(points) - 1)
-    if len(corners) == 0 or (sorted_key[at] != corners).any():
+    if len(corners) == 0:
         return None
-    tri = order[at].reshape(-1, 3)
-    if np.bincount(tri.ravel(), minlength=len(points)).min() == 0:
+    tri, neighbors, area = _index_triangles(key, corners, np.ascontiguousarray(points, dtype=np.float64))
+    if len(tri) == 0:
         return None
-    # neighbours: the triangles sharing each edge (the one opposite vertex k joins vertices k+1 and k+2)
-    a, b = tri[:, [1, 2, 0]], tri[:, [2, 0, 1]]
-    edge = (np.minimum(a, b).astype(np.int64) * len(points) + np.maximum(a, b)).ravel()
-    by_edge = np.argsort(edge, kind="stable")
-    e = edge[by_edge]
-    if len(e) > 2 and (e[2:] == e[:-2]).any():
-        return None
-    same = np.flatnonzero(e[1:] == e[:-1])
-    neighbors = np.full(len(edge), -1, dtype=np.int64)
-    first, second = by_edge[same], by_edge[same + 1]
-    neighbors[first], neighbors[second] = second // 3, first // 3
-    q = points[tri]
-    area = np.abs(_cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])).sum() / 2
     ring = points[cv2.convexHull(p32, returnPoints=False)[:, 0]]
     hull = 0.5 * abs(float(np.sum(_cross(ring, np.roll(ring, -1, axis=0)))))
     if not abs(area - hull) <= 1e-9 * hull:
         return None
-    return tri, neighbors.reshape(-1, 3)
+    return tri, neighbors
+
+
+@njit(cache=True)
+def _index_triangles(key, corners, points):
+    """Subdiv2D's triangles as point indices, their neighbours and total area; empty where a check fails.
+
+    ``key``: each point's float32 coordinates as one 64-bit word, ``corners``:
+    the triangles' corners the same way. Fails (``(0, 3)`` arrays) where two
+    points share a key, a corner is no point, a point is in no triangle, or
+    an edge is in more than two triangles. ``neighbors[t, k]`` is the
+    triangle across the edge opposite corner ``k``.
+    """
+    n = len(key)
+    fail = (np.empty((0, 3), dtype=np.int64), np.empty((0, 3), dtype=np.int64), 0.0)
+    bits = 1
+    while (1 << bits) < 2 * n:
+        bits += 1
+    size = 1 << bits
+    mask = np.uint64(size - 1)
+    table = np.full(size, -1, dtype=np.int64)
+    for i in range(n):  # open addressing, linear probing
+        slot = (key[i] * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(64 - bits)
+        while table[slot] >= 0:
+            if key[table[slot]] == key[i]:
+                return fail  # two points equal in float32
+            slot = (slot + np.uint64(1)) & mask
+        table[slot] = i
+    m = len(corners)
+    index = np.empty(m, dtype=np.int64)
+    used = np.zeros(n, dtype=np.bool_)
+    for c in range(m):
+        slot = (corners[c] * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(64 - bits)
+        while table[slot] >= 0 and key[table[slot]] != corners[c]:
+            slot = (slot + np.uint64(1)) & mask
+        if table[slot] < 0:
+            return fail  # a corner that is no point (a virtual vertex)
+        index[c] = table[slot]
+        used[table[slot]] = True
+    for i in range(n):
+        if not used[i]:
+            return fail
+    tri = index.reshape(-1, 3)
+    t_count = len(tri)
+    # edges grouped by their lower vertex (counting sort), matched by their upper one
+    start = np.zeros(n + 1, dtype=np.int64)
+    for t in range(t_count):
+        for k in range(3):
+            a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
+            start[min(a, b) + 1] += 1
+    for i in range(n):
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    upper = np.empty(3 * t_count, dtype=np.int64)
+    owner = np.empty(3 * t_count, dtype=np.int64)
+    for t in range(t_count):
+        for k in range(3):
+            a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
+            lo = min(a, b)
+            upper[fill[lo]] = max(a, b)
+            owner[fill[lo]] = 3 * t + k
+            fill[lo] += 1
+    neighbors = np.full(3 * t_count, -1, dtype=np.int64)
+    for i in range(n):
+        for x in range(start[i], start[i + 1]):
+            shared = 0
+            for y in range(start[i], start[i + 1]):
+                if y != x and upper[y] == upper[x]:
+                    shared += 1
+                    neighbors[owner[x]] = owner[y] // 3
+            if shared > 1:
+                return fail  # an edge in more than two triangles
+    area = 0.0
+    for t in range(t_count):
+        p, q, r = tri[t, 0], tri[t, 1], tri[t, 2]
+        area += 0.5 * abs((points[q, 0] - points[p, 0]) * (points[r, 1] - points[p, 1])
+                          - (points[q, 1] - points[p, 1]) * (points[r, 0] - points[p, 0]))
+    return tri.copy(), neighbors.reshape(-1, 3), area
 
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:

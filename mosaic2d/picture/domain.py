@@ -210,6 +210,7 @@ class ImageDomain(PlaneDomain):
     features: shapely.Geometry | None = field(default=None, repr=False)
     axis_field: np.ndarray | None = field(default=None, repr=False)
     barriers: str = "slits"
+    _samples: dict = field(default_factory=dict, init=False, repr=False)  # barrier samples by spacing
 
     @property
     def fixes_angles(self) -> bool:
@@ -243,14 +244,20 @@ class ImageDomain(PlaneDomain):
 
         The slits' two sides lie a five-hundredth of a tile apart; sampling their
         centre line instead of both sides halves the barrier points of the
-        partition without letting a tile's samples between them.
+        partition without letting a tile's samples between them. Made once per
+        spacing (the engine asks at every step).
         """
-        if self.features is None:
-            return super().barrier_samples(spacing)
-        rings = PlaneDomain(self.outline, name=self.name).barrier_samples(spacing)
-        lines = shapely.segmentize(shapely.intersection(self.features, self.outline), spacing)
-        points = shapely.get_coordinates(lines)
-        return np.vstack([rings, np.unique(points, axis=0)]) if len(points) else rings
+        if spacing not in self._samples:
+            if self.features is None:
+                samples = super().barrier_samples(spacing)
+            else:
+                rings = PlaneDomain(self.outline, name=self.name).barrier_samples(spacing)
+                lines = shapely.segmentize(shapely.intersection(self.features, self.outline), spacing)
+                points = shapely.get_coordinates(lines)
+                samples = np.vstack([rings, np.unique(points, axis=0)]) if len(points) else rings
+            samples.flags.writeable = False
+            self._samples[spacing] = samples
+        return self._samples[spacing]
 
     def initial_positions(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """Blue-noise positions at least :data:`BARRIER_CLEARANCE` tile sizes inside the domain.

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..engine import combinatorics
+from ..engine import combinatorics, compaction
 from ..engine.matching import ShapeMatcher
 from ..engine.placement import TileState
 from ..errors import InputError
@@ -59,12 +59,20 @@ class RealTiles:
         Tiles available per shape; -1 where unlimited.
     tolerance : float
         Allowed relative area error of a tile (:data:`FLOAT_TOLERANCE` at least).
+    compact : float
+        Wall-clock seconds of the compaction that ends `finish`
+        (:func:`mosaic2d.engine.compaction.compact`: a tile more at a time,
+        overlaps separated by guided local search); 0 skips it.
+    compact_tries : int, optional
+        At most this many insertions tried by the compaction (a reproducible budget).
     """
 
     names: tuple[str, ...]
     scales: np.ndarray
     stock: np.ndarray
     tolerance: float = 0.0
+    compact: float = 0.0
+    compact_tries: int | None = None
 
     @property
     def areas(self) -> np.ndarray:
@@ -88,7 +96,7 @@ class RealTiles:
     def take(self, keep) -> "RealTiles":
         """The sizes and stock of the shapes ``keep`` (bool mask or indices), in order."""
         return RealTiles(tuple(np.asarray(self.names, dtype=object)[keep]), self.scales[keep], self.stock[keep],
-                         self.tolerance)
+                         self.tolerance, self.compact, self.compact_tries)
 
     def prepare(self, tiles: TileSet, area: float, n: int | None) -> tuple[TileSet, RealTiles, int]:
         """Only the shapes in stock take part; ``n`` defaults to :meth:`count` (the engine's size hook)."""
@@ -111,8 +119,8 @@ class RealTiles:
                 "inventory": {name: int(s) for name, s in zip(self.names, self.stock) if s >= 0}}
 
 
-def real_tiles(tiles: TileSet, tile_size: float = 1.0, inventory: dict | None = None, tolerance: float = 0.0
-               ) -> RealTiles:
+def real_tiles(tiles: TileSet, tile_size: float = 1.0, inventory: dict | None = None, tolerance: float = 0.0,
+               compact: float = 0.0, compact_tries: int | None = None) -> RealTiles:
     """:class:`RealTiles` of a tile set: ``tile_size`` times the inventory's per-shape sizes.
 
     Parameters
@@ -125,10 +133,24 @@ def real_tiles(tiles: TileSet, tile_size: float = 1.0, inventory: dict | None = 
         no count: unlimited); see `parse_inventory`. Default: every shape, unlimited, size 1.
     tolerance : float
         Relative area tolerance.
+    compact : float
+        Seconds of compaction at the end (0: none).
+    compact_tries : int, optional
+        Cap on the compaction's insertion tries.
+
+    Raises
+    ------
+    InputError
+        On a negative or non-finite ``compact``, or a negative ``compact_tries``.
     """
+    if not 0 <= compact < np.inf:
+        raise InputError(f"compaction seconds must be a non-negative number, got {compact}", "--compact")
+    if compact_tries is not None and compact_tries < 0:
+        raise InputError(f"compaction tries must be a non-negative count, got {compact_tries}", "--compact-tries")
     k = len(tiles)
     size, stock = (np.ones(k), np.full(k, -1)) if inventory is None else parse_inventory(inventory, tiles)
-    return RealTiles(tuple(tiles.names), float(tile_size) * size, stock, float(tolerance))
+    return RealTiles(tuple(tiles.names), float(tile_size) * size, stock, float(tolerance), float(compact),
+                     None if compact_tries is None else int(compact_tries))
 
 
 def parse_inventory(doc, tiles: TileSet, source: str = "--inventory") -> tuple[np.ndarray, np.ndarray]:
@@ -251,14 +273,20 @@ def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, 
        full size, or dropped;
     3. hole filling: a tile in every large hole (:func:`combinatorics.fill_holes`),
        a relaxation at full size and `enforce` again, while coverage grows
-       (section 4's rollback rule).
+       (section 4's rollback rule);
+    4. compaction for ``real.compact`` seconds (:func:`compaction.compact`):
+       one in-stock tile more at a time, at its real size, in the largest
+       hole, the overlaps it makes separated by moving tiles; only
+       overlap-free results are kept.
 
     Returns
     -------
     state : TileState
     stats : dict
         ``thinned`` tiles, ``replaced`` and ``dropped`` ones over all
-        enforcements, and the hole-filling rounds kept (``fill_rounds``).
+        enforcements, the hole-filling rounds kept (``fill_rounds``) and the
+        ``compaction`` (attempts, inserted tiles, seconds, the coverage
+        before it: the same run without it; ``None`` if off).
 
     Notes
     -----
@@ -291,7 +319,14 @@ def finish(engine, state: TileState, real: RealTiles, rng: np.random.Generator, 
             break
         state, kept = grown, kept + 1
         counts = {key: counts[key] + more[key] for key in counts}
-    return state, {"thinned": thinned, **counts, "fill_rounds": kept}
+    compacted = None
+    if real.compact > 0:
+        used = np.bincount(state.shape, minlength=len(real.stock))
+        left = np.where(real.stock < 0, -1, np.maximum(real.stock - used, 0))
+        before = engine.coverage(state)
+        state, done = compaction.compact(engine, state, real.scales, left, rng, real.compact, tries=real.compact_tries)
+        compacted = {**done.to_json(), "coverage_before": before}
+    return state, {"thinned": thinned, **counts, "fill_rounds": kept, "compaction": compacted}
 
 
 def bill_of_materials(layout) -> list[tuple[str, int, float]]:
@@ -350,12 +385,15 @@ def size_problems(doc: dict) -> list[str]:
     return problems
 
 
-def pack_real(domain, tiles: TileSet, *, tile_size: float = 1.0, seed: int = 0, **options):
+def pack_real(domain, tiles: TileSet, *, tile_size: float = 1.0, seed: int = 0, compact: float = 0.0,
+              compact_tries: int | None = None, **options):
     """The engine with real tiles of ``tile_size`` (``mosaicist pack --fixed-size``): one call, as the suites run it.
 
-    The tile count follows from the room (:meth:`RealTiles.count`); ``options``
-    are the engine's keyword arguments.
+    The tile count follows from the room (:meth:`RealTiles.count`); ``compact``
+    is the compaction's budget in seconds (0: none) and ``compact_tries`` its
+    cap on insertions; ``options`` are the engine's keyword arguments.
     """
     from ..engine import pack
 
-    return pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size), **options)
+    return pack(domain, tiles, seed=seed, sizing=real_tiles(tiles, tile_size, compact=compact,
+                                                            compact_tries=compact_tries), **options)

@@ -21,11 +21,7 @@ def _checkable(path) -> bool:
     return domain.get("kind") != "surface" or (ROOT / domain.get("mesh", "")).is_file()
 
 
-#: Surface layouts committed before the exact 3D collision test (surface.collision) that fail it: each leaves this
-#: list when its suite's job is run again (``mosaicist compare SUITE -o benchmarks/SUITE --force``, that run only).
-STALE = {"surface/runs/ce4fe194a30ff7863c65/layout.json"}  # Fig. 8 bunny, 4,753 convex tiles
-LAYOUTS = sorted(p for p in (ROOT / "benchmarks").glob("*/runs/*/layout.json") if _checkable(p))
-COMMITTED = [p for p in LAYOUTS if p.relative_to(ROOT / "benchmarks").as_posix() not in STALE]
+COMMITTED = sorted(p for p in (ROOT / "benchmarks").glob("*/runs/*/layout.json") if _checkable(p))
 
 
 def run_check(capsys, *args) -> tuple[int, list[str]]:
@@ -47,16 +43,6 @@ def test_every_committed_layout_passes(capsys, monkeypatch):
     code, lines = run_check(capsys, *COMMITTED)
     assert code == 0, "\n".join(lines)
     assert len(lines) == len(COMMITTED) and all(": OK: " in line for line in lines)
-
-
-def test_stale_surface_layouts_still_fail(capsys, monkeypatch):
-    """The list of layouts awaiting a new run stays true: each of them still fails the exact 3D check."""
-    monkeypatch.chdir(ROOT)
-    stale = [p for p in LAYOUTS if p not in COMMITTED]
-    if not stale:
-        pytest.skip("no stale layout here (or their meshes are absent)")
-    code, lines = run_check(capsys, *stale)
-    assert code == 1 and all("overlapping tile pairs" in line for line in lines), "\n".join(lines)
 
 
 def test_a_committed_layout_matches_its_tile_set(capsys):

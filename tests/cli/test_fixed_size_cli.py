@@ -60,6 +60,15 @@ def test_plane_fixed_size_outputs(tmp_path, capsys):
     assert main(["check", str(out["json"])]) == 0 and "OK" in capsys.readouterr().out
 
 
+def test_plane_fixed_size_compaction_adds_tiles_and_says_so(tmp_path, capsys):
+    out = tmp_path / "o.json"
+    assert main([*PLANE[:-1], "--compact", "600", "--compact-tries", "3", "--json", str(out)]) == 0
+    said = capsys.readouterr().out
+    done = json.loads(out.read_text())["stats"]["fixed_size"]["compaction"]
+    assert done["attempts"] == 3 and f"{done['inserted']} added by compaction" in said
+    assert main(["check", str(out)]) == 0 and "OK" in capsys.readouterr().out
+
+
 def test_surface_fixed_size_every_tile_real_and_the_sheet_numbers_each_once(tmp_path, capsys):
     mesh = _obj(tmp_path / "ball.obj", trimesh.creation.icosphere(2))
     out = {k: tmp_path / f"o.{k}" for k in ("json", "csv", "svg")}
@@ -78,6 +87,8 @@ def test_surface_fixed_size_every_tile_real_and_the_sheet_numbers_each_once(tmp_
 
 @pytest.mark.parametrize("argv, inventory, expected", [
     (["pack", "--bom", "{t}/b.csv"], None, "--bom: needs --fixed-size"),
+    (["pack", "--compact", "5"], None, "--compact: needs --fixed-size"),
+    ([*PLANE, "--compact", "-1"], None, "--compact"),
     ([*PLANE, "--bom", "{t}/b.txt"], None, "b.txt: must end in .csv"),
     ([*PLANE, "--inventory", "{t}/inv.json"], "{not json", "inv.json: not valid JSON"),
     ([*PLANE, "--inventory", "{t}/inv.json"], '{"convex-000": 3, "pebble": 1}', "inv.json: unknown shape 'pebble'"),

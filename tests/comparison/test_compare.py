@@ -54,6 +54,22 @@ def test_summary_is_mean_and_spread_over_seeds_against_the_paper(tiny_report):
     assert f"{np.mean(values):.2f} ± {np.std(values, ddof=1):.2f} | 80 | {np.mean(values) - 80:+.2f} |" in line
 
 
+def test_seconds_per_stage_are_the_layouts_own(tiny_report):
+    doc = json.loads((tiny_report / "results.json").read_text())
+    run = next(r for r in doc["runs"] if r["id"] == "hu-convex-20")
+    timing = [json.loads((tiny_report / j["layout"]).read_text())["stats"]["timing"] for j in run["jobs"]]
+    md = (tiny_report / "report.md").read_text()
+    table = md[md.index("## Seconds per stage"):]
+    line = next(li for li in table.splitlines() if li.startswith("| convex, 20 tiles"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[2] == f"{np.mean([t['partition']['seconds'] for t in timing]):.1f}"
+    assert cells[5] == f"{np.mean([t['step']['seconds'] for t in timing]):.1f}"
+    rows = table.split("\n\n")[2].splitlines()[2:]  # the table's rows, after its header and rule
+    labels = [li.split("|")[1].strip() for li in rows]
+    assert labels == ["convex, 20 tiles", "convex, 30 tiles"]  # the engine's runs, not graph cuts'
+    assert "Seconds per stage" in (tiny_report / "report.html").read_text()
+
+
 def test_html_is_self_contained(tiny_report):
     page = (tiny_report / "report.html").read_text()
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", page)

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from cli.comparison.execute import Job, execute
-from cli.comparison.store import Store, job_key
+from cli.comparison.store import Store, code_fingerprint, code_version, job_key
 from cli.comparison.suite import load_suite
 
 from .conftest import compare, results
@@ -95,6 +95,40 @@ def test_key_is_the_full_configuration_and_the_version(tmp_path):
     keys = {job_key(a.config(1)), job_key(a.config(2)), job_key(b.config(1)), job_key(a.config(1), "9.9")}
     assert len(keys) == 4
     assert job_key(a.config(1)) == job_key(load_suite(str(suite)).runs[0].config(1))
+
+
+def test_the_code_fingerprint_follows_the_code_that_makes_layouts_only(tmp_path):
+    for name in ("mosaic2d/engine/growth.py", "surface/mesh.py", "baselines/cvt.py", "cli/methods.py",
+                 "cli/comparison/execute.py", "cli/comparison/report.py", "mosaic2d/picture/palettes/lego.csv"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(f"# {name}\n")
+    before = code_fingerprint(tmp_path)
+    (tmp_path / "cli/comparison/report.py").write_text("# a new table\n")
+    (tmp_path / "mosaic2d/engine/__pycache__").mkdir()
+    (tmp_path / "mosaic2d/engine/__pycache__/growth.pyc").write_bytes(b"\0")
+    assert code_fingerprint(tmp_path) == before
+    for name in ("mosaic2d/engine/growth.py", "cli/methods.py", "mosaic2d/picture/palettes/lego.csv"):
+        (tmp_path / name).write_text("# changed\n")
+        assert code_fingerprint(tmp_path) != before
+        before = code_fingerprint(tmp_path)
+    assert code_fingerprint() in code_version() and job_key({"n": 1}) != job_key({"n": 1}, "0.1.0")
+
+
+def test_reuse_takes_jobs_that_other_code_finished(tmp_path, monkeypatch, capsys):
+    suite = tmp_path / "small.toml"
+    suite.write_text(SMALL)
+    out = tmp_path / "out"
+    assert compare(suite, out) == 0
+    before = {r["key"]: r["coverage_%"] for r in results(out)}
+    monkeypatch.setattr("cli.compare.code_version", lambda: "0.1.0+changed")  # the code changed since
+    capsys.readouterr()
+    assert compare(suite, out, "--reuse") == 0
+    assert "4 jobs, 4 already done, 0 to run" in capsys.readouterr().out
+    assert {r["key"]: r["coverage_%"] for r in results(out)} == before
+    assert "4 jobs were made by earlier code" in (out / "report.md").read_text()
+    assert compare(suite, out) == 0  # without --reuse the new code runs every job again
+    assert "4 jobs, 0 already done, 4 to run" in capsys.readouterr().out
+    assert not set(r["key"] for r in results(out)) & set(before)
 
 
 def test_a_failing_method_is_a_result_not_an_exception():

@@ -96,3 +96,18 @@ def test_touching_tiles_do_not_collide():
     base = tile([0, 0, 0], [0, 0, 1], [1, 0, 0])
     assert pairs_of(base, tile([1.0, 0, 0], [0, 0, 1], [1, 0, 0])) == []  # sharing an edge
     assert pairs_of(base, tile([1.0 - 1e-3, 0.0, 0.0], [0, 0, 1], [1, 0, 0])) == [[0, 1]]
+
+
+def test_pairs_among_some_tiles_are_all_pairs_with_one_of_them():
+    rng = np.random.default_rng(5)
+    centers = rng.uniform(0, 6, size=(120, 3)) * [1, 1, 0.2]
+    normals = rng.normal([0, 0, 1], 0.4, size=(120, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    u = np.cross(normals, [1.0, 0.0, 0.0])
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    v = np.cross(normals, u)
+    local = [SQUARE * s for s in rng.uniform(0.3, 0.9, 120)]
+    every = collisions(local, centers, normals, u, v)
+    among = rng.random(120) < 0.2
+    assert len(every) > 10
+    assert np.array_equal(collisions(local, centers, normals, u, v, among=among), every[among[every].any(axis=1)])

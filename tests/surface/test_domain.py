@@ -15,8 +15,9 @@ import shapely
 import trimesh
 from shapely.geometry import box
 
-from mosaic2d.engine.pipeline import pack
-from mosaic2d.engine.placement import TileState
+from mosaic2d.engine.combinatorics import tile_adjacency
+from mosaic2d.engine.pipeline import Engine, EngineParams, pack
+from mosaic2d.engine.placement import TileState, initial_state
 from mosaic2d.invariants import validate
 from mosaic2d.io.layout_file import dumps_layout, layout_from_dict, layout_to_dict
 from mosaic2d.plane import load_domain
@@ -445,3 +446,26 @@ def test_principal_orientation_fixes_every_tile_to_the_curvature_field():
     quarter = np.minimum(off, 90.0 - off)  # 4-fold: along a parallel or a meridian
     assert np.median(quarter) < 1.5 and quarter.max() < 6.0  # principal directions of a triangulation: ~2 deg off
     assert json.loads(dumps_layout(layout))["domain"]["orient"] == "principal"  # recorded, and read back by check
+
+
+def test_the_permutation_graph_spans_charts_and_joins_only_neighbours():
+    """Tile permutation's adjacency (``combinatorics.tile_adjacency``) runs over every chart of a surface.
+
+    Pairs join tiles owned by different charts (so a colour class, and an
+    assignment, is not confined to one chart), and only tiles near each other:
+    no edge between two charts laid side by side in the joint triangulation.
+    """
+    domain = SurfaceDomain(MESHES["sphere"](), chart_tiles=12)
+    n = 60
+    engine = Engine(domain, TILES, n, EngineParams())
+    state = initial_state(domain, TILES, n, np.random.default_rng(0), shrink=0.5)
+    parts = engine.partitions(state)
+    assert len(parts) > 2
+    chart_of = np.empty(n, dtype=int)
+    for c, part in enumerate(parts):
+        chart_of[part.chart.tiles] = c
+    pairs = tile_adjacency(parts)
+    assert np.any(chart_of[pairs[:, 0]] != chart_of[pairs[:, 1]])
+    np.testing.assert_array_equal(np.unique(pairs), np.arange(n))  # every tile has a neighbour
+    spacing = np.sqrt(domain.area / n)
+    assert np.linalg.norm(state.centers[pairs[:, 0]] - state.centers[pairs[:, 1]], axis=1).max() < 3 * spacing

@@ -28,6 +28,13 @@ def test_soft_barriers_keep_the_whole_picture_and_sample_the_boundaries():
     assert len(soft.barrier_samples(1.0)) == len(slits.barrier_samples(1.0))  # the same barriers for the partition
 
 
+def test_barrier_samples_are_made_once_per_spacing():
+    domain = image_domain(two_discs(), 12.0, features=0.5)
+    first = domain.barrier_samples(1.0)
+    assert domain.barrier_samples(1.0) is first and not first.flags.writeable  # the engine asks every step
+    assert len(domain.barrier_samples(2.0)) < len(first)
+
+
 @pytest.fixture(scope="module")
 def runs():
     img, tiles = two_discs(), load_tileset("convex:12")
