@@ -143,7 +143,8 @@ BLOCKS: dict[str, Block] = {
     "paper": Block("paper", ("run", "paper", "source", "ours", *_STAGES, "grow", "tiles", "size_share", "seconds",
                              "seeds"),
                    note="ours: mean ± sample standard deviation of the coverage over the seeds; the stage columns "
-                        "are the coverage after that stage of the paper's Algorithm 1, grow after the final growth (ours)"),
+                        "are the coverage after that stage of the paper's Algorithm 1, grow after the final "
+                        "growth (ours)"),
     "pack": Block("pack", ("run", "coverage", "seconds", *_STAGE_SECONDS[:3], "steps", "step_ms", "peak_mb"),
                   note="seconds: median of three timed runs, each job in a process of its own"),
     "scale": Block("scale", ("run", "coverage", "seconds", *_STAGE_SECONDS[:3], "steps", "step_ms", "peak_mb"),

@@ -366,7 +366,7 @@ class ChartTiles:
 
 
 def posed(ring: np.ndarray, centers: np.ndarray, turns: np.ndarray) -> np.ndarray:
-    """Polygons of one outline ``ring (v, 2)`` turned by ``turns (k,)`` about the origin and moved to ``centers (k, 2)``.
+    """Polygons of outline ``ring (v, 2)`` turned by ``turns (k,)`` about the origin, moved to ``centers (k, 2)``.
 
     One vectorised build of all ``k`` polygons.
     """
@@ -439,7 +439,7 @@ def holes(region, polygons: np.ndarray, size: float, count: int = 8) -> tuple[np
 
 @dataclass
 class CompactionStats:
-    """What :func:`compact` did: ``attempts`` insertions tried, ``inserted`` kept, ``seconds`` spent."""
+    """What :func:`compact` did: insertions tried, kept, and rejected by the final exact check; seconds spent."""
 
     attempts: int = 0
     inserted: int = 0
@@ -452,8 +452,8 @@ class CompactionStats:
 
 
 def compact(engine, state: TileState, scales: np.ndarray, left: np.ndarray, rng: np.random.Generator,
-            seconds: float, *, tries: int | None = None, holes_tried: int = 4, shapes: int = 24, angles: int = 8, passes: int = 200,
-            strikes: int = 30) -> tuple[TileState, CompactionStats]:
+            seconds: float, *, tries: int | None = None, holes_tried: int = 4, shapes: int = 24, angles: int = 8,
+            passes: int = 200, strikes: int = 30) -> tuple[TileState, CompactionStats]:
     """Insert tiles one at a time and separate the overlaps they make, within ``seconds``.
 
     Parameters
