@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import sys
 import time
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 from cli.comparison.execute import Job, run_jobs
@@ -37,6 +38,9 @@ def add_args(p):
     p.add_argument("--reuse", action="store_true",
                    help="reuse a finished job of the same configuration made by other code (the report counts them) "
                         "instead of rerunning it: to rebuild a report, or add a run, after a code change")
+    p.add_argument("--rerun", metavar="RUNS",
+                   help="with --reuse: comma-separated run ids (shell patterns, e.g. 'fig11-*') that today's code "
+                        "runs instead of reusing them")
     p.add_argument("--data", help="folder {data} stands for in the suite (default the suite's, ../shared/data)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -44,7 +48,7 @@ def add_args(p):
 def _command(args) -> str:
     """The command that makes this report (where the jobs ran does not change their results)."""
     return " ".join(["mosaicist compare", args.suite] + ([f"--seeds {args.seeds}"] if args.seeds else [])
-                    + (["--reuse"] if args.reuse else []))
+                    + (["--reuse"] if args.reuse else []) + ([f"--rerun '{args.rerun}'"] if args.rerun else []))
 
 
 def _size(job: Job) -> int:
@@ -53,11 +57,30 @@ def _size(job: Job) -> int:
     return job.config["n"] or w * h
 
 
-def _reused(suite, keys: dict, store: Store) -> dict:
-    """``{(run, seed): key}`` of the jobs not finished by today's code that other code finished (``--reuse``)."""
+def _reruns(suite, patterns: str | None) -> set[str]:
+    """Ids of the runs ``--rerun``'s comma-separated shell patterns name; a pattern naming none is an error."""
+    if not patterns:
+        return set()
+    ids = [run.id for run in suite.runs]
+    named = set()
+    for pattern in filter(None, (p.strip() for p in patterns.split(","))):
+        hits = {i for i in ids if fnmatchcase(i, pattern)}
+        if not hits:
+            raise InputError(f"names no run of suite {suite.name} (its runs: {', '.join(ids)})", f"--rerun {pattern}")
+        named |= hits
+    return named
+
+
+def _reused(suite, keys: dict, store: Store, rerun: set[str] = frozenset()) -> dict:
+    """``{(run, seed): key}`` of the jobs not finished by today's code that other code finished (``--reuse``).
+
+    Runs named in ``rerun`` are not reused: today's code runs them.
+    """
     found = store.finished_by_config()
     reused = {}
     for run in suite.runs:
+        if run.id in rerun:
+            continue
         for seed in run.seeds:
             other = found.get(config_digest(run.config(seed)))
             if not store.finished(keys[run.id, seed]) and other is not None:
@@ -78,8 +101,10 @@ def run(args) -> int:
     store, version = Store(out), code_version()
     if args.reuse and args.force:
         raise InputError("give --reuse or --force, not both", "--reuse")
+    if args.rerun and not args.reuse:
+        raise InputError("narrows --reuse: give it with --reuse (without, every run is rerun anyway)", "--rerun")
     keys = {(run.id, seed): job_key(run.config(seed), version) for run in suite.runs for seed in run.seeds}
-    reused = _reused(suite, keys, store) if args.reuse else {}
+    reused = _reused(suite, keys, store, _reruns(suite, args.rerun)) if args.reuse else {}
     keys.update(reused)
     jobs = {keys[run.id, seed]: Job(keys[run.id, seed], run.config(seed)) for run in suite.runs for seed in run.seeds}
     names = {key: f"{run_id} seed {seed}" for (run_id, seed), key in reversed(keys.items())}  # a shared job: first run
@@ -101,7 +126,7 @@ def run(args) -> int:
     plots = [draw(plot, summaries, out / "plots") for plot in suite.plots]
     carried = {o.carried for s in summaries.values() for o in s.good if o.carried}
     meta = {"version": version, "command": _command(args), **({"carried": sorted(carried)} if carried else {}),
-            **({"reused": len(reused)} if reused else {})}
+            **({"reused": len(reused), "reused_runs": sorted({run_id for run_id, _ in reused})} if reused else {})}
     write_report(suite, summaries, plots, meta, out)
     for s in summaries.values():
         paper = "" if s.run.paper is None else f" (paper {s.run.paper.value:g})"

@@ -209,8 +209,44 @@ def relax_cycles(reports: Reports) -> str:
             "relaxation, without combinatorial moves; `EngineParams.relax_cycles`).\n")
 
 
+def straddle_cost(reports: Reports) -> str:
+    """What keeping tiles off strong boundaries costs, per picture of the image report, against barriers off.
+
+    For each engine row with stones and free angles, its coverage below the
+    picture's row with barriers off (points) and its straddling share as a
+    fraction of that row's; a row "halves" the straddling when the fraction is
+    at most one half, and the picture's cost of halving is the least cost of
+    such rows. Rows made before the final growth stage (no ``grow_%``) say so.
+    """
+    report = reports.get("image")
+    if report is None:
+        return "(no committed report: run `mosaicist compare image -o benchmarks/image`)\n"
+    rows = [r for r in report["runs"] if r["method"] == "image" and r["inputs"].get("tiles") == "stones"
+            and r["params"].get("orient", "free") == "free"]
+    off = {r["inputs"]["image"]: r for r in rows if r["params"].get("features") == 0}
+    lines = ["| picture | barriers | final growth | coverage % | straddling % | cost (points) | straddling / off |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    best = {}
+    for r in rows:
+        base = off.get(r["inputs"]["image"])
+        if base is None or r is base:
+            continue
+        f, b = r["summary"]["figures"], base["summary"]["figures"]
+        cost = b["picture_coverage_%"] - f["picture_coverage_%"]
+        share = f["straddling_%"] / b["straddling_%"] if b["straddling_%"] else float("nan")
+        name = r["params"]["name"].split(".")[0]
+        grown = "yes" if "grow_%" in f else "no (earlier code)"
+        lines.append(f"| {name} | {r['params'].get('barriers', 'slits')} {r['params']['features']:g} | {grown} | "
+                     f"{f['picture_coverage_%']:.2f} | {f['straddling_%']:.2f} | {cost:.2f} | {share:.2f} |")
+        if share <= 0.5:
+            best[name] = min(best.get(name, cost), cost)
+    said = "; ".join(f"{name} {cost:.2f}" for name, cost in sorted(best.items()))
+    return ("\n".join(lines) + "\n\nCost of halving the straddling share (the least cost of a row that halves it): "
+            + (said or "no row halves it") + ".\n")
+
+
 #: Generated README sentences -> their renderer.
-SENTENCES: dict[str, Callable[[Reports], str]] = {"relax-cycles": relax_cycles}
+SENTENCES: dict[str, Callable[[Reports], str]] = {"relax-cycles": relax_cycles, "straddle-cost": straddle_cost}
 
 
 def table(block: Block, reports: Reports) -> str:
@@ -232,8 +268,10 @@ def table(block: Block, reports: Reports) -> str:
                       f"reports ({'; '.join(carried)}); the other jobs were timed by this one."
                   if count < len(jobs) else f"Seconds carried from the earlier harness's reports: {'; '.join(carried)}."]
     if report.get("reused"):
+        runs = report.get("reused_runs")
         lines += ["", f"{report['reused']} of the report's jobs were made by earlier code than its version "
-                      f"({report['version']}) and reused (`--reuse`); the others were run by it."]
+                      f"({report['version']}) and reused (`--reuse`"
+                      + (f"; runs {', '.join(runs)}" if runs else "") + "); the others were run by it."]
     return "\n".join(lines) + "\n"
 
 

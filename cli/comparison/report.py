@@ -154,7 +154,8 @@ def _provenance(meta: dict) -> str:
             + (f" Some jobs' seconds are carried from earlier reports, as each job's record says "
                f"({'; '.join(carried)})." if carried else "")
             + (f" {meta['reused']} jobs were made by earlier code than this report's and reused (`--reuse`): "
-               "their layouts are checked and scored by this version, but were not rerun."
+               "their layouts are checked and scored by this version, but were not rerun"
+               + (f" (runs {', '.join(meta['reused_runs'])})." if meta.get("reused_runs") else ".")
                if meta.get("reused") else ""))
 
 

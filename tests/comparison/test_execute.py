@@ -131,6 +131,27 @@ def test_reuse_takes_jobs_that_other_code_finished(tmp_path, monkeypatch, capsys
     assert not set(r["key"] for r in results(out)) & set(before)
 
 
+def test_rerun_names_the_runs_that_today_s_code_runs_under_reuse(tmp_path, monkeypatch, capsys):
+    suite = tmp_path / "small.toml"
+    suite.write_text(SMALL)
+    out = tmp_path / "out"
+    assert compare(suite, out) == 0
+    before = {(r["run"], r["seed"]): r["key"] for r in results(out)}
+    monkeypatch.setattr("cli.compare.code_version", lambda: "0.1.0+changed")  # the code changed since
+    capsys.readouterr()
+    assert compare(suite, out, "--reuse", "--rerun", "b*") == 0
+    assert "4 jobs, 2 already done, 2 to run" in capsys.readouterr().out
+    after = {(r["run"], r["seed"]): r["key"] for r in results(out)}
+    assert [after[k] == before[k] for k in sorted(before)] == [True, True, False, False]  # a reused, b rerun
+    assert "2 jobs were made by earlier code than this report's and reused (`--reuse`): " in (out / "report.md").read_text()
+    assert "(runs a)." in (out / "report.md").read_text()
+    capsys.readouterr()
+    assert compare(suite, out, "--reuse", "--rerun", "c") == 2
+    assert compare(suite, out, "--rerun", "a") == 2
+    err = capsys.readouterr().err
+    assert "--rerun c: names no run of suite small (its runs: a, b)" in err and "give it with --reuse" in err
+
+
 def test_a_failing_method_is_a_result_not_an_exception():
     result = execute(Job("k", {"method": "hu2016", "inputs": {"domain": "square", "tiles": "convex"}, "n": 0,
                                "params": {}, "seed": 1}))

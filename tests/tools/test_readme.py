@@ -27,8 +27,8 @@ def test_every_block_has_its_place_in_the_readme_under_its_command():
         assert f"<!-- generated: {name} (tools/readme.py) -->" in text and f"<!-- end: {name} -->" in text
     for name, block in BLOCKS.items():
         body = next(m["body"] for m in MARKER.finditer(text) if m["name"] == name)
-        assert any(f"`mosaicist compare {block.suite}{flag} -o benchmarks/{block.suite}`" in body
-                   for flag in ("", " --reuse")), name
+        assert re.search(rf"`mosaicist compare {block.suite}( --reuse( --rerun '[^']+')?)? -o benchmarks/{block.suite}`",
+                         body), name
 
 
 def test_labels_and_paper_figures_are_the_suites_own():

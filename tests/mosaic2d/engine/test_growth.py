@@ -7,6 +7,7 @@ from shapely.geometry import box
 
 from mosaic2d import check_layout, pack, rectangle
 from mosaic2d.engine import Engine, EngineParams
+from mosaic2d.engine import growth as grow_module
 from mosaic2d.engine.growth import grow
 from mosaic2d.engine.placement import TileState, initial_state
 from mosaic2d.plane import PlaneDomain
@@ -51,6 +52,25 @@ def test_pack_records_the_growth_stage():
     assert coverage["grow"] > coverage["fill"] + 0.01
     assert coverage["grow"] == pytest.approx(layout.coverage, abs=1e-12)
     assert check_layout(layout).ok
+
+
+def test_a_tile_failing_the_whole_layout_check_is_pulled_back_not_the_whole_growth(monkeypatch):
+    """Growth checks each colour class with its neighbours; the whole layout is checked once more, and a
+    tile that fails there (its overlap tolerance is relative to the mean area of the tiles checked
+    together) goes back toward its pose before the growth while every other tile keeps its growth."""
+    real = grow_module.grow
+
+    def grow_then_push(engine, state):
+        grown = real(engine, state)
+        centers = grown.centers.copy()
+        centers[0] = grown.centers[1]  # tile 0 onto tile 1: the candidate is not valid as a whole
+        return grown.with_(centers=centers)
+
+    monkeypatch.setattr(grow_module, "grow", grow_then_push)
+    layout = pack(rectangle(5, 5), convex(20, seed=3), n=25, seed=7, iterations=2, relax_cycles=0, permute_rounds=1,
+                  replace_rounds=1)
+    coverage = layout.stats["coverage"]
+    assert coverage["grow"] > coverage["fill"] + 0.01 and check_layout(layout).ok
 
 
 def two_squares(gap_between: float, domain=None):
