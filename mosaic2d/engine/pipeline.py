@@ -109,7 +109,9 @@ class EngineParams:
         Sweeps of the final growth (:func:`mosaic2d.engine.growth.grow`, stage
         ``grow``, not in the paper): every tile grows about its centre until
         it touches a neighbour or the boundary, then tries small moves away
-        from a neighbour that let it grow further. 0 skips the stage.
+        from a neighbour that let it grow further. 0 skips the stage. Four by
+        default: the moves halve every sweep (suite ``grow`` has a row with
+        three, to show what the fourth adds).
     grow_step : float
         Largest linear growth of a tile per sweep (0.09: 9%).
     grow_limit : float
@@ -153,7 +155,7 @@ class EngineParams:
     shape_weights: tuple[float, ...] | None = None
     max_share: float | None = None
     control: bool = False
-    grow_sweeps: int = 3
+    grow_sweeps: int = 4
     grow_step: float = 0.09
     grow_limit: float = 1.2
     grow_move: float = 0.03
