@@ -84,11 +84,14 @@ class Domain(Protocol):
         layout is built from it.
         """
 
-    def conflicts(self, polygons) -> tuple[np.ndarray, np.ndarray]:
+    def conflicts(self, polygons, among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Exact invariant check of tile outlines.
 
         Returns ``(pairs (p, 2) int, outside (q,) int)``: pairs ``i < j`` of
         overlapping tiles, and tiles not inside the domain (or crossing a barrier).
+        With ``among`` (``(n,) bool``), only pairs with at least one of those
+        tiles, and only those tiles' containment, are tested: the verdicts on
+        them are the same as in a call without it.
         """
 
     def from_charts(self, charts: list[Chart], centers2d: list, angles2d: list) -> list[tuple[np.ndarray, np.ndarray]]:

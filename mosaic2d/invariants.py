@@ -96,17 +96,25 @@ class LayoutCheck:
         return "; ".join(self.problems()) or "ok"
 
 
-def overlapping_pairs(polygons, tol: float | None = None) -> np.ndarray:
+def overlapping_pairs(polygons, tol: float | None = None, among: np.ndarray | None = None) -> np.ndarray:
     """Pairs ``(i, j)``, ``i < j``, of polygons whose intersection area exceeds ``tol``.
 
     ``tol`` defaults to :data:`AREA_TOLERANCE` times the mean polygon area.
+    With ``among`` (``(n,) bool``), only pairs with at least one of those
+    polygons are tested (the same tolerance: the mean is over all of them).
     """
     polys = np.asarray(polygons, dtype=object)
     if len(polys) < 2:
         return np.empty((0, 2), dtype=int)
     if tol is None:
         tol = AREA_TOLERANCE * float(shapely.area(polys).mean())
-    pairs = STRtree(polys).query(polys, predicate="intersects")
+    if among is None:
+        pairs = STRtree(polys).query(polys, predicate="intersects")
+    else:
+        subjects = np.flatnonzero(among)
+        pairs = STRtree(polys).query(polys[subjects], predicate="intersects")
+        pairs = np.sort(np.stack([subjects[pairs[0]], pairs[1]]), axis=0)
+        pairs = np.unique(pairs, axis=1) if pairs.shape[1] else pairs
     pairs = pairs[:, pairs[0] < pairs[1]]
     if pairs.shape[1] == 0:
         return np.empty((0, 2), dtype=int)

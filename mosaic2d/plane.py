@@ -112,9 +112,12 @@ class PlaneDomain:
         """Whether each polygon lies inside the domain, ``(n,) bool``."""
         return shapely.covers(self.geometry, np.asarray(polygons, dtype=object))
 
-    def conflicts(self, polygons) -> tuple[np.ndarray, np.ndarray]:
+    def conflicts(self, polygons, among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         polys = np.asarray(polygons, dtype=object)
-        return overlapping_pairs(polys), np.flatnonzero(~self.contains(polys))
+        if among is None:
+            return overlapping_pairs(polys), np.flatnonzero(~self.contains(polys))
+        subjects = np.flatnonzero(among)
+        return overlapping_pairs(polys, among=among), subjects[~self.contains(polys[subjects])]
 
     def from_charts(self, charts, centers2d, angles2d):
         return [(np.asarray(c, dtype=np.float64), np.asarray(a, dtype=np.float64)) for c, a in zip(centers2d, angles2d)]

@@ -275,15 +275,19 @@ class SurfaceDomain:
         np.maximum.at(radius, owner, np.hypot(pts[:, 0], pts[:, 1]))
         return TangentPolygons(np.split(pts, cuts), centers, normals, u, v, radius)
 
-    def conflicts(self, polygons: TangentPolygons) -> tuple[np.ndarray, np.ndarray]:
+    def conflicts(self, polygons: TangentPolygons, among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Colliding pairs in 3D (:func:`surface.collision.collisions`) and barrier-crossing tiles.
 
         Both verdicts depend on a tile's own geometry (and its partner's)
         alone, so a call repeats only the tests of tiles whose geometry
         differs from the previous call's tile of the same index: the engine's
-        verification asks again after pulling a few tiles back.
+        verification asks again after pulling a few tiles back. With
+        ``among``, only pairs with one of those tiles are tested.
         """
         tp = polygons
+        if among is not None:
+            pairs = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, among=among, oriented=self.orientable)
+            return pairs, np.flatnonzero(among)[self._crossing(tp.take(among))]
         sig = np.hstack([tp.centers, tp.normals, tp.u, tp.padded.reshape(len(tp), -1)]) if len(tp) else np.empty((0, 0))
         last = self._cache.get("conflicts")
         if last is None or last[0].shape != sig.shape:

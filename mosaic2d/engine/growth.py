@@ -100,8 +100,12 @@ def _adjacency(pairs: np.ndarray, n: int) -> list[np.ndarray]:
 
 
 def _blocked(engine, state: TileState, members: np.ndarray, others: np.ndarray) -> np.ndarray:
-    """Which ``members`` collide (the exact check) with ``others`` or the domain, ``(m,) bool``."""
-    return engine.colliding(state.take(np.concatenate([members, others])))[:len(members)]
+    """Which ``members`` collide (the exact check) with ``others`` or the domain, ``(m,) bool``.
+
+    Only pairs with a member are tested: the others stay put and were valid together.
+    """
+    among = np.arange(len(members) + len(others)) < len(members)
+    return engine.colliding(state.take(np.concatenate([members, others])), among)[:len(members)]
 
 
 def _scaled(state: TileState, members: np.ndarray, factor: np.ndarray) -> TileState:

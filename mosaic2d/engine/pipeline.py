@@ -454,14 +454,16 @@ class Engine:
             self._control(name, start, lambda s, j: self.shrink_relax(s, f"{name} control {j + 1}"), ran)
         return state
 
-    def colliding(self, state: TileState) -> np.ndarray:
+    def colliding(self, state: TileState, among: np.ndarray | None = None) -> np.ndarray:
         """``(n,) bool``: tiles of ``state`` that overlap another or leave the domain (the exact check).
 
         With a ``min_gap``, the outlines checked are the tiles grown by half of it
         (:meth:`outlines`): a tile is then also colliding when it comes closer
-        than the gap to another, or than half of it to the boundary.
+        than the gap to another, or than half of it to the boundary. With
+        ``among`` (``(n,) bool``), only pairs with one of those tiles are tested
+        (``Domain.conflicts``).
         """
-        return invalid_tiles(self.outlines(state), self.domain)
+        return invalid_tiles(self.outlines(state), self.domain, among)
 
     def outlines(self, state: TileState):
         """The outlines :meth:`colliding` checks (``Domain.tile_polygons``): the tiles, grown by half the gap."""
@@ -531,14 +533,16 @@ class Engine:
         overlap-free and inside the domain after every step.
         """
         step = np.ones(len(new))
-        current = new
+        current, moved = new, None
         for _ in range(4 * len(new)):
-            bad = self.colliding(current) & (step > 0)
+            # after the first test only the tiles just pulled back can collide anew: every other pair is
+            # as it was, and was clear (a colliding pair's tiles are both pulled back, or both at ``old``)
+            bad = self.colliding(current, moved) & (step > 0)
             if not bad.any():
                 return current
             self.reverted += int(bad.sum())
             step[bad] = np.where(step[bad] > 0.5 ** halvings, 0.5 * step[bad], 0.0)
-            current = self._blend(old, new, step)
+            current, moved = self._blend(old, new, step), bad
         return old
 
     def _blend(self, old: TileState, new: TileState, step: np.ndarray) -> TileState:

@@ -110,9 +110,12 @@ def initial_state(domain, tiles: TileSet, n: int, rng: np.random.Generator, shri
     raise InputError("could not place initial tiles without overlap; the domain may be too thin for n tiles", "domain")
 
 
-def invalid_tiles(polygons, domain) -> np.ndarray:
-    """``(n,) bool``: tiles that overlap another tile or are not inside the domain (``domain.conflicts``)."""
-    pairs, outside = domain.conflicts(polygons)
+def invalid_tiles(polygons, domain, among: np.ndarray | None = None) -> np.ndarray:
+    """``(n,) bool``: tiles that overlap another tile or are not inside the domain (``domain.conflicts``).
+
+    With ``among``, only tiles of ``among`` and their partners in a colliding pair are found.
+    """
+    pairs, outside = domain.conflicts(polygons, among)
     bad = np.zeros(len(polygons), dtype=bool)
     bad[outside] = True
     bad[pairs.ravel()] = True

@@ -469,3 +469,21 @@ def test_the_permutation_graph_spans_charts_and_joins_only_neighbours():
     np.testing.assert_array_equal(np.unique(pairs), np.arange(n))  # every tile has a neighbour
     spacing = np.sqrt(domain.area / n)
     assert np.linalg.norm(state.centers[pairs[:, 0]] - state.centers[pairs[:, 1]], axis=1).max() < 3 * spacing
+
+
+@pytest.mark.parametrize("kind", ["plane", "hemisphere"])
+def test_conflicts_among_some_tiles_gives_the_full_verdicts_on_them(kind):
+    """``Domain.conflicts(polygons, among)`` tests only pairs with a tile of ``among`` (growth, verification),
+    and its verdicts are exactly those of the full test restricted to such pairs."""
+    domain = load_domain("rect:4x4") if kind == "plane" else SurfaceDomain(hemisphere())
+    tiles = convex(8, seed=2)
+    rng = np.random.default_rng(3)
+    state = initial_state(domain, tiles, 40, rng, shrink=1.0)
+    state = state.with_(scales=2.5 * state.scales)  # grown into each other and over the boundary
+    polygons = state.polygons(domain, tiles)
+    pairs, outside = domain.conflicts(polygons)
+    among = rng.random(len(state)) < 0.3
+    some_pairs, some_outside = domain.conflicts(polygons, among)
+    expected = {tuple(p) for p in pairs if among[p].any()}
+    assert len(expected) > 3 and {tuple(p) for p in some_pairs} == expected
+    assert len(outside) > 0 and set(some_outside) == set(np.flatnonzero(among)) & set(outside)
