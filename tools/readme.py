@@ -216,7 +216,8 @@ def straddle_cost(reports: Reports) -> str:
     picture's row with barriers off (points) and its straddling share as a
     fraction of that row's; a row "halves" the straddling when the fraction is
     at most one half, and the picture's cost of halving is the least cost of
-    such rows. Rows made before the final growth stage (no ``grow_%``) say so.
+    such rows. Rows made before the final growth stage (no ``grow_%``) say so
+    and do not count.
     """
     report = reports.get("image")
     if report is None:
@@ -238,10 +239,10 @@ def straddle_cost(reports: Reports) -> str:
         grown = "yes" if "grow_%" in f else "no (earlier code)"
         lines.append(f"| {name} | {r['params'].get('barriers', 'slits')} {r['params']['features']:g} | {grown} | "
                      f"{f['picture_coverage_%']:.2f} | {f['straddling_%']:.2f} | {cost:.2f} | {share:.2f} |")
-        if share <= 0.5:
+        if share <= 0.5 and "grow_%" in f and "grow_%" in b:
             best[name] = min(best.get(name, cost), cost)
     said = "; ".join(f"{name} {cost:.2f}" for name, cost in sorted(best.items()))
-    return ("\n".join(lines) + "\n\nCost of halving the straddling share (the least cost of a row that halves it): "
+    return ("\n".join(lines) + "\n\nCost of halving the straddling share (the least cost of a row with the final growth that halves it): "
             + (said or "no row halves it") + ".\n")
 
 
