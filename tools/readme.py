@@ -246,8 +246,35 @@ def straddle_cost(reports: Reports) -> str:
             + (said or "no row halves it") + ".\n")
 
 
+def pictures(suite: str, rows: list[list[str]], width: str) -> Callable[[Reports], str]:
+    """Rows of the report's own renderings of the committed layouts of ``suite``'s runs (their first seed)."""
+
+    def render(reports: Reports) -> str:
+        report = reports.get(suite)
+        if report is None:
+            return f"(no committed report: run `mosaicist compare {suite} -o benchmarks/{suite}`)\n"
+        picture = {run["id"]: run["jobs"][0].get("picture") for run in report["runs"] if run["jobs"]}
+        missing = [i for row in rows for i in row if not picture.get(i)]
+        if missing:
+            raise KeyError(f"README: the {suite} report has no picture of run(s) {', '.join(missing)}")
+        return "".join(" ".join(f'<img src="benchmarks/{suite}/{picture[i]}" width="{width}">' for i in row) + "\n"
+                       for row in rows)
+
+    return render
+
+
+#: Which runs' pictures the README shows: three pictures, each with stones, convex tiles and graph cuts.
+IMAGE_PICTURES = [[f"{name}-barriers-0.25-stones", f"{name}-barriers-0.25-convex", f"{name}-graphcut"]
+                  for name in ("starry", "astronaut", "chelsea")]
+
+
 #: Generated README sentences -> their renderer.
-SENTENCES: dict[str, Callable[[Reports], str]] = {"relax-cycles": relax_cycles, "straddle-cost": straddle_cost}
+SENTENCES: dict[str, Callable[[Reports], str]] = {
+    "relax-cycles": relax_cycles,
+    "straddle-cost": straddle_cost,
+    "image-pictures": pictures("image", IMAGE_PICTURES, "32%"),
+    "surface-pictures": pictures("surface", [["bunny-2000", "fig8-double-torus-1530"]], "49%"),
+}
 
 
 def table(block: Block, reports: Reports) -> str:

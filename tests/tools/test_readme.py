@@ -103,3 +103,12 @@ def test_the_script_checks_and_updates(tmp_path, capsys):
 def test_an_unknown_block_is_an_error():
     with pytest.raises(KeyError, match="unknown generated part 'nosuch'"):
         render_readme("<!-- generated: nosuch (tools/readme.py) -->\nx\n<!-- end: nosuch -->\n", ROOT / "benchmarks")
+
+
+def test_every_file_the_readme_shows_or_links_is_committed():
+    """Pictures and links into the repository point at files that exist (a rerun report renames its runs)."""
+    text = README.read_text()
+    targets = set(re.findall(r'<img src="([^"]+)"', text)) | set(re.findall(r"\]\(((?:benchmarks|docs)/[^)\s]+)\)", text))
+    assert targets
+    missing = sorted(t for t in targets if not (ROOT / t).exists())
+    assert not missing, f"README names files that are not in the repository: {missing}"
