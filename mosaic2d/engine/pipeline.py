@@ -410,13 +410,14 @@ class Engine:
             coverage["fill"] = self.coverage(state)
         if "grow" in stages and self.sizing is None:  # tiles of a size hook keep their sizes
             with self.timer("grow"):
-                # every step was checked against its neighbours; the whole layout is checked once more, and a
-                # tile that fails it there (the overlap tolerance is relative to the mean area of the tiles
-                # checked together) is pulled back toward its pose before the growth
-                with self.timer("verification"):
-                    candidate = self._verified(state, growth.grow(self, state))
-                if self._better(candidate, state):
-                    state = candidate
+                grown = growth.grow(self, state)
+            # every step was checked against its neighbours; the whole layout is checked once more, and a
+            # tile that fails it there (the overlap tolerance is relative to the mean area of the tiles
+            # checked together) is pulled back toward its pose before the growth
+            with self.timer("verification"):
+                candidate = self._verified(state, grown)
+            if self._better(candidate, state):
+                state = candidate
             coverage["grow"] = self.coverage(state)
         return state, coverage
 

@@ -52,6 +52,8 @@ def test_pack_records_the_growth_stage():
     assert coverage["grow"] > coverage["fill"] + 0.01
     assert coverage["grow"] == pytest.approx(layout.coverage, abs=1e-12)
     assert check_layout(layout).ok
+    grow_time = layout.stats["timing"]["grow"]  # the growth's own seconds, not nested under another stage's
+    assert grow_time["seconds"] == pytest.approx(grow_time["inclusive"]) and grow_time["seconds"] > 0
 
 
 def test_a_tile_failing_the_whole_layout_check_is_pulled_back_not_the_whole_growth(monkeypatch):
