@@ -71,7 +71,7 @@ def _reruns(suite, patterns: str | None) -> set[str]:
     return named
 
 
-def _reused(suite, keys: dict, store: Store, rerun: set[str] = frozenset()) -> dict:
+def _reused(suite, keys: dict, store: Store, rerun: frozenset[str] | set[str] = frozenset()) -> dict:
     """``{(run, seed): key}`` of the jobs not finished by today's code that other code finished (``--reuse``).
 
     Runs named in ``rerun`` are not reused: today's code runs them.
