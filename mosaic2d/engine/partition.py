@@ -248,13 +248,19 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
 def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Delaunay triangles ``(T, 3)`` of ``(N, 2)`` points and their neighbours ``(T, 3)``.
 
-    OpenCV's incremental ``Subdiv2D`` (three to four times faster than
-    Qhull at this size) triangulates the points rounded to float32; its triangles are
-    mapped back to point indices and checked (every point used, no edge in
-    more than two triangles, the triangles tiling the convex hull). Where a
-    check fails (float32 duplicates, breakdowns) Qhull (scipy) is used.
-    ``neighbors[t, k]`` is the triangle across the edge opposite vertex
-    ``k`` (``-1`` on the hull), as in :class:`scipy.spatial.Delaunay`.
+    OpenCV's incremental ``Subdiv2D`` (five to ten times faster than
+    Qhull at this size) triangulates the points rounded to float32, with
+    the four corners of a square :data:`_CORNER` times their extent around
+    them; its triangles are mapped back to point indices and checked (every
+    point used, no edge in more than two triangles, the triangles tiling the
+    corners' square), and those with a corner are dropped. So a sliver along
+    the hull whose circumcircle reaches a corner (nearly collinear hull
+    points: the outer samples of charts side by side, straight barriers) is
+    left out, where Subdiv2D alone would lose it to its own far vertices and
+    the check would fail. Where a check fails (float32 duplicates,
+    breakdowns) Qhull (scipy) is used. ``neighbors[t, k]`` is the triangle
+    across the edge opposite vertex ``k`` (``-1`` on the boundary), as in
+    :class:`scipy.spatial.Delaunay`.
     """
     n = len(points)
     result = _subdiv(points) if n >= 3 else None
@@ -268,36 +274,39 @@ def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 _FRAME = 1000.0
 #: Half-size of Subdiv2D's bounding square, in units of the points' extent.
 _PAD = 100.0
+#: Distance of the corners triangulated with the points from their bounding square, in units of their extent.
+_CORNER = 10.0
 
 
 def _subdiv(points):
+    n = len(points)
     lo = points.min(axis=0)
     extent = float(np.ptp(points, axis=0).max())
     if not extent > 0:
         return None
-    p32 = np.ascontiguousarray((points - lo) * (_FRAME / extent), dtype=np.float32)
+    p32 = ((points - lo) * (_FRAME / extent)).astype(np.float32)
+    a, b = -_CORNER * _FRAME, (1.0 + _CORNER) * _FRAME  # exact in float32
+    p32 = np.ascontiguousarray(np.vstack([p32, np.array([[a, a], [b, a], [b, b], [a, b]], dtype=np.float32)]))
     key = p32.view(np.uint64)[:, 0]
-    # a bounding rectangle far larger than the points puts Subdiv2D's virtual vertices far away, so that
-    # they do not cut off thin triangles along the hull
-    mid = 0.5 * (p32.min(axis=0) + p32.max(axis=0))
+    # Subdiv2D's virtual vertices far beyond the corners: the corners' square is the hull
+    mid = 0.5 * (a + b)
     half = _PAD * _FRAME
-    sub = cv2.Subdiv2D((int(np.floor(mid[0] - half)), int(np.floor(mid[1] - half)), int(2 * half) + 2,
-                        int(2 * half) + 2))
+    sub = cv2.Subdiv2D((int(np.floor(mid - half)), int(np.floor(mid - half)), int(2 * half) + 2, int(2 * half) + 2))
     try:
         sub.insert(p32)
-    except cv2.error:  # seen on 4,753-tile surfaces (charts side by side): Qhull instead
+    except cv2.error:
         return None
     corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
     if len(corners) == 0:
         return None
-    tri, neighbors, area = _index_triangles(key, corners, np.ascontiguousarray(points, dtype=np.float64))
-    if len(tri) == 0:
+    tri, neighbors, area = _index_triangles(key, corners, p32.astype(np.float64))
+    square = (b - a) ** 2
+    if len(tri) == 0 or not abs(area - square) <= 1e-9 * square:
         return None
-    ring = points[cv2.convexHull(p32, returnPoints=False)[:, 0]]
-    hull = 0.5 * abs(float(np.sum(_cross(ring, np.roll(ring, -1, axis=0)))))
-    if not abs(area - hull) <= 1e-9 * hull:
-        return None
-    return tri, neighbors
+    keep = (tri < n).all(axis=1)
+    index = np.cumsum(keep) - 1
+    neighbors = np.where(neighbors >= 0, np.where(keep[neighbors], index[neighbors], -1), -1)
+    return tri[keep], neighbors[keep]
 
 
 @njit(cache=True)
