@@ -201,54 +201,82 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
     tri, neighbors = delaunay(points)
-    lab = labels[tri]
-    ext = lab[:, _EDGES[:, 0]] != lab[:, _EDGES[:, 1]]  # (T, 3): edge k joins vertices _EDGES[k]
-    n_ext = ext.sum(axis=1)
-    p = points[tri]  # (T, 3, 2)
-    mids = 0.5 * (p[:, _EDGES[:, 0]] + p[:, _EDGES[:, 1]])  # (T, 3, 2)
+    start, end, label, near = _chords(np.ascontiguousarray(points), np.asarray(labels, dtype=np.int64),
+                                      np.ascontiguousarray(tri, dtype=np.int64))
+    return ChordalAxis(points, labels, tri, neighbors, start, end, label, near)
 
-    starts, ends, owners, nears = [], [], [], []
 
-    def emit(a, b, left_vertex, left_label, right_label, left_near, right_near):
-        """Chord a-b separating left_label (on the side of left_vertex) from right_label."""
-        flip = _cross(b - a, left_vertex - a) < 0
-        a2, b2 = np.where(flip[:, None], b, a), np.where(flip[:, None], a, b)
-        starts.extend([a2, b2])
-        ends.extend([b2, a2])
-        owners.extend([left_label, right_label])
-        nears.extend([left_near, right_near])
+@njit(cache=True)
+def _chords(points, labels, tri):
+    """The directed chord segments of :func:`chordal_axis`: ``start, end (K, 2)``, ``label (K,)``, ``near (K, 2)``.
 
-    # external triangles: the internal edge k0 joins two samples of label A; the
-    # opposite vertex (label B) meets the two external edges whose midpoints form the chord
-    et = np.flatnonzero(n_ext == 2)
-    k0 = np.argmin(ext[et], axis=1)  # the internal edge
-    va, vc = _EDGES[k0, 0], _EDGES[k0, 1]
-    vb = 3 - va - vc  # the odd vertex
-    m1 = mids[et, (k0 + 1) % 3]
-    m2 = mids[et, (k0 + 2) % 3]
-    lone = np.full(len(et), -1)
-    emit(m1, m2, p[et, va], lab[et, va], lab[et, vb],
-         np.c_[tri[et, va], tri[et, vc]], np.c_[tri[et, vb], lone])
-
-    # junction triangles: each edge midpoint joined to the centroid
-    jt = np.flatnonzero(n_ext == 3)
-    g = p[jt].mean(axis=1)
-    lone = np.full(len(jt), -1)
-    for k, (i, j) in enumerate(_EDGES):
-        emit(g, mids[jt, k], p[jt, i], lab[jt, i], lab[jt, j], np.c_[tri[jt, i], lone], np.c_[tri[jt, j], lone])
-
-    start = np.concatenate(starts) if starts else np.empty((0, 2))
-    end = np.concatenate(ends) if ends else np.empty((0, 2))
-    label = np.concatenate(owners) if owners else np.empty(0, dtype=int)
-    near = np.concatenate(nears) if nears else np.empty((0, 2), dtype=int)
+    External triangles (one internal edge, joining two samples of label A;
+    the odd vertex of label B) give the chord joining the midpoints of their
+    two external edges; junction triangles give the three segments from
+    their centroid to their edge midpoints. Every chord is emitted once per
+    side, directed with its cell on the left, in blocks: the external
+    triangles' A sides, their B sides, then per junction edge ``k`` the
+    sides of vertex ``k`` and of vertex ``k + 1``; segments of barrier cells
+    are left out.
+    """
+    T = len(tri)
+    kind = np.zeros(T, dtype=np.int64)  # number of external edges
+    n_ext = 0
+    n_junction = 0
+    for t in range(T):
+        la, lb, lc = labels[tri[t, 0]], labels[tri[t, 1]], labels[tri[t, 2]]
+        kind[t] = (la != lb) + (lb != lc) + (lc != la)
+        if kind[t] == 2:
+            n_ext += 1
+        elif kind[t] == 3:
+            n_junction += 1
+    K = 2 * n_ext + 6 * n_junction
+    start = np.empty((K, 2))
+    end = np.empty((K, 2))
+    label = np.empty(K, dtype=np.int64)
+    near = np.full((K, 2), -1, dtype=np.int64)
+    e = 0
+    j = 0
+    for t in range(T):
+        if kind[t] == 2:
+            k0 = 0  # the internal edge k0 joins vertices k0 and k0 + 1
+            while labels[tri[t, k0]] != labels[tri[t, (k0 + 1) % 3]]:
+                k0 += 1
+            va, vc, vb = tri[t, k0], tri[t, (k0 + 1) % 3], tri[t, (k0 + 2) % 3]
+            # m1: midpoint of edge k0 + 1 (vc, vb), m2: of edge k0 + 2 (vb, va)
+            m1x, m1y = 0.5 * (points[vc, 0] + points[vb, 0]), 0.5 * (points[vc, 1] + points[vb, 1])
+            m2x, m2y = 0.5 * (points[vb, 0] + points[va, 0]), 0.5 * (points[vb, 1] + points[va, 1])
+            _emit(start, end, label, near, e, n_ext, m1x, m1y, m2x, m2y, points[va, 0], points[va, 1],
+                  labels[va], labels[vb], va, vc, vb, -1)
+            e += 1
+        elif kind[t] == 3:
+            gx = (points[tri[t, 0], 0] + points[tri[t, 1], 0] + points[tri[t, 2], 0]) / 3.0
+            gy = (points[tri[t, 0], 1] + points[tri[t, 1], 1] + points[tri[t, 2], 1]) / 3.0
+            for k in range(3):
+                vi, vj = tri[t, k], tri[t, (k + 1) % 3]
+                mx, my = 0.5 * (points[vi, 0] + points[vj, 0]), 0.5 * (points[vi, 1] + points[vj, 1])
+                _emit(start, end, label, near, 2 * n_ext + 2 * k * n_junction + j, n_junction, gx, gy, mx, my,
+                      points[vi, 0], points[vi, 1], labels[vi], labels[vj], vi, -1, vj, -1)
+            j += 1
     keep = label >= 0
-    return ChordalAxis(points, labels, tri, neighbors, start[keep], end[keep], label[keep], near[keep])
+    return start[keep], end[keep], label[keep], near[keep]
+
+
+@njit(cache=True)
+def _emit(start, end, label, near, at, block, ax, ay, bx, by, lx, ly, left, right, l0, l1, r0, r1):
+    """Chord a-b separating ``left`` (on the side of point l) from ``right``: row ``at`` and, reversed, ``at + block``."""
+    if (bx - ax) * (ly - ay) - (by - ay) * (lx - ax) < 0:
+        ax, ay, bx, by = bx, by, ax, ay
+    start[at, 0], start[at, 1], end[at, 0], end[at, 1] = ax, ay, bx, by
+    start[at + block, 0], start[at + block, 1], end[at + block, 0], end[at + block, 1] = bx, by, ax, ay
+    label[at], label[at + block] = left, right
+    near[at, 0], near[at, 1], near[at + block, 0], near[at + block, 1] = l0, l1, r0, r1
 
 
 def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Delaunay triangles ``(T, 3)`` of ``(N, 2)`` points and their neighbours ``(T, 3)``.
 
-    OpenCV's incremental ``Subdiv2D`` (five to ten times faster than
+    OpenCV's incremental ``Subdiv2D`` (five to seven times faster than
     Qhull at this size) triangulates the points rounded to float32, with
     the four corners of a square :data:`_CORNER` times their extent around
     them; its triangles are mapped back to point indices and checked (every
@@ -384,10 +412,6 @@ def _index_triangles(key, corners, points):
         area += 0.5 * abs((points[q, 0] - points[p, 0]) * (points[r, 1] - points[p, 1])
                           - (points[q, 1] - points[p, 1]) * (points[r, 0] - points[p, 0]))
     return tri.copy(), neighbors.reshape(-1, 3), area
-
-
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
 def _pieces(points, labels, tri):
