@@ -47,6 +47,10 @@ class Chart:
         ``() -> shapely geometry``: the part of the domain the chart covers, in
         chart coordinates (where uncovered holes are looked for, section 6.2);
         evaluated once, on first use of :attr:`region`.
+    support_poses : tuple, optional
+        ``to_chart`` of the support tiles at the poses the chart was made
+        from, where the domain computed it along with the chart (all charts
+        in one batch); ``None``: call ``to_chart``.
     """
 
     tiles: np.ndarray
@@ -55,6 +59,7 @@ class Chart:
     frame: object
     barrier: np.ndarray
     region_of: object
+    support_poses: tuple | None = None
 
     @cached_property
     def region(self):

@@ -241,9 +241,11 @@ class SurfaceDomain:
             r = float(np.linalg.norm(centers[support] - o, axis=1).max()) + float(reach[group].max())
             b = barrier[barrier_tree.query_ball_point(o, r)] if barrier_tree is not None else np.empty((0, 3))
             b = b[np.abs((b - o) @ nc) < 0.5 * r]
-            frame = ChartFrame(o, nc, basis, cKDTree((centers[support] - o) @ basis.T), (centers[support] - o) @ nc)
+            c2 = (centers[support] - o) @ basis.T
+            frame = ChartFrame(o, nc, basis, cKDTree(c2), (centers[support] - o) @ nc)
+            poses = (c2, _chart_frames(normals[support], u[support], basis))
             charts.append(Chart(np.sort(group), support, self._to_chart(frame), frame, (b - o) @ basis.T,
-                                self._region_of(frame, np.sort(group), centers)))
+                                self._region_of(frame, np.sort(group), centers), poses))
         return charts
 
     def from_charts(self, charts, centers2d, angles2d):
@@ -458,8 +460,7 @@ class SurfaceDomain:
 
         def to_chart(c, a):
             n, u = self.directions(c, a)
-            frames = np.stack([u @ frame.basis.T, np.cross(n, u) @ frame.basis.T], axis=-1)  # columns: u, v projected
-            return (c - frame.origin) @ frame.basis.T, frames
+            return (c - frame.origin) @ frame.basis.T, _chart_frames(n, u, frame.basis)
 
         return to_chart
 
@@ -535,6 +536,11 @@ class ChartFrame:
     basis: np.ndarray
     tree: cKDTree
     heights: np.ndarray
+
+
+def _chart_frames(n: np.ndarray, u: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """Linear maps ``(m, 2, 2)`` from tile frames (normals ``n``, x axes ``u``) to a chart of axes ``basis (2, 3)``."""
+    return np.stack([u @ basis.T, np.cross(n, u) @ basis.T], axis=-1)  # columns: u, v projected
 
 
 def _unit(x: np.ndarray) -> np.ndarray:

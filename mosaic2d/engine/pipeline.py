@@ -284,7 +284,8 @@ class Engine:
         parts = []
         for chart in charts:
             support = chart.support
-            c2, frames = chart.to_chart(state.centers[support], state.angles[support])
+            c2, frames = chart.support_poses if chart.support_poses is not None else \
+                chart.to_chart(state.centers[support], state.angles[support])
             a2 = np.arctan2(frames[:, 1, 0], frames[:, 0, 0])
             local, owner = self._samples(state.shape[support], state.scales[support], frames)
             pos = np.searchsorted(support, chart.tiles)
