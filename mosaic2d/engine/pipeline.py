@@ -15,7 +15,6 @@ from typing import Protocol
 
 import numpy as np
 import shapely
-from scipy.spatial import cKDTree
 
 from ..domain import Domain
 from ..errors import InputError
@@ -27,7 +26,7 @@ from ..invariants import GAP_SEGMENTS, grown_rings
 from . import combinatorics, containment, growth
 from .diversity import ShapeBudget, frequency_stats
 from .matching import ShapeMatcher
-from .partition import BARRIER, chordal_axis
+from .partition import BARRIER, chordal_axis, reached
 from .placement import TileState, initial_state, invalid_tiles, tile_count
 
 
@@ -663,11 +662,8 @@ def _near_own(c2: np.ndarray, local: np.ndarray, owner: np.ndarray, pos: np.ndar
         return np.ones(len(owner), dtype=bool)
     radius = np.zeros(len(c2))
     np.maximum.at(radius, owner, np.hypot(local[:, 0], local[:, 1]))
-    k = min(3, len(pos))
-    d, near = cKDTree(c2[pos]).query(local + c2[owner], k=k)
-    d, near = d.reshape(len(owner), k), near.reshape(len(owner), k)
     reach = radius[pos] + NEAR_OWN * desired
-    return own[owner] | (d <= reach[near]).any(axis=1)
+    return own[owner] | reached(local + c2[owner], c2[pos], reach, 3)
 
 
 def _side_by_side(points: list[np.ndarray]) -> list[np.ndarray]:
