@@ -42,14 +42,15 @@ FACING = 70.0
 LENGTH_TOLERANCE = 1e-6
 
 
-def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndarray, v: np.ndarray,
-               among: np.ndarray | None = None, oriented: bool = True) -> np.ndarray:
+def collisions(local, centers: np.ndarray, normals: np.ndarray, u: np.ndarray, v: np.ndarray,
+               among: np.ndarray | None = None, oriented: bool = True, counts: np.ndarray | None = None) -> np.ndarray:
     """Pairs ``i < j`` of colliding tiles, ``(q, 2)``: crossing, or one in the other's slab.
 
     Parameters
     ----------
-    local : list of (k, 2) float
-        Each outline in its own frame: vertex ``p`` is at ``center + p[0] u + p[1] v``.
+    local : list of (k, 2) float, or (n, k, 2) float with ``counts``
+        Each outline in its own frame: vertex ``p`` is at ``center + p[0] u + p[1] v``;
+        or all of them padded with their last vertex (:func:`padded_rings`).
     centers, normals, u, v : (n, 3) float
         Each tile's centre, unit normal and orthonormal in-plane axes.
     among : (n,) bool, optional
@@ -57,6 +58,8 @@ def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndar
     oriented : bool
         Whether normals are consistent (an orientable surface); if not, a
         pair faces the same way whichever way its normals point.
+    counts : (n,) int, optional
+        Vertices of each padded outline (``local`` padded).
 
     Notes
     -----
@@ -69,9 +72,11 @@ def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndar
     """
     if len(local) < 2:
         return np.empty((0, 2), dtype=np.int64)
-    counts = np.array([len(p) for p in local], dtype=np.int64)
-    first = np.cumsum(counts) - counts
-    flat = np.vstack(local)[first[:, None] + np.minimum(np.arange(counts.max()), counts[:, None] - 1)]
+    if counts is None:
+        counts = np.array([len(p) for p in local], dtype=np.int64)
+        flat = padded_rings(np.vstack(local), counts)
+    else:
+        flat = np.asarray(local, dtype=np.float64)
     x, y = flat[..., 0], flat[..., 1]
     area = 0.5 * np.abs((x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y).sum(axis=1))
     half = SLAB * np.sqrt(area)
@@ -93,6 +98,14 @@ def collisions(local: list, centers: np.ndarray, normals: np.ndarray, u: np.ndar
         if len(k):
             hit[k[_slab_overlap(*geometry, pairs[k, side], pairs[k, 1 - side]) > tol[k]]] = True
     return pairs[hit]
+
+
+def padded_rings(points: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Rings given one after another (``points (M, 2)``, ``counts (n,)``) as ``(n, k, 2)``, padded with their last vertex."""
+    if len(counts) == 0:
+        return np.empty((0, 0, 2))
+    first = np.cumsum(counts) - counts
+    return points[first[:, None] + np.minimum(np.arange(counts.max()), counts[:, None] - 1)]
 
 
 def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:

@@ -48,7 +48,7 @@ from mosaic2d.invariants import LayoutCheck, pose_mismatches
 from mosaic2d.layout import PlacedTile
 
 from .barriers import barrier_segments, sample_segments
-from .collision import collisions
+from .collision import collisions, padded_rings
 from .directions import AXIS_1, AXIS_2, direction_field, field_angles, tangent_frames
 from .memo import PointMemo
 from .mesh import closest_point, interpolate, load_mesh, refined, smooth_normals, vertex_normals
@@ -62,44 +62,58 @@ class TangentPolygons:
 
     Attributes
     ----------
-    local : list of (k, 2) float
-        Each outline in its tile's own frame ``(u, v)`` (centre at the origin).
+    points : (M, 2) float
+        Every outline in its tile's own frame ``(u, v)`` (centre at the
+        origin), outline after outline.
+    counts : (n,) int
+        Vertices of each outline.
     centers, normals, u, v : (n, 3) float
         Tile centre, unit normal and in-plane axes (``u`` the meta object's x axis).
     radius : (n,) float
         Largest distance of an outline vertex from its centre.
     """
 
-    local: list
+    points: np.ndarray
+    counts: np.ndarray
     centers: np.ndarray
     normals: np.ndarray
     u: np.ndarray
     v: np.ndarray
     radius: np.ndarray
 
+    @classmethod
+    def from_rings(cls, local: list, centers, normals, u, v, radius) -> TangentPolygons:
+        """Outlines given one ``(k, 2)`` array each."""
+        counts = np.array([len(p) for p in local], dtype=np.int64)
+        points = np.vstack(local) if len(local) else np.empty((0, 2))
+        return cls(points, counts, centers, normals, u, v, radius)
+
     def __len__(self) -> int:
-        return len(self.local)
+        return len(self.counts)
+
+    @cached_property
+    def local(self) -> list[np.ndarray]:
+        """Each outline in its tile frame, ``(k, 2)``."""
+        return np.split(self.points, np.cumsum(self.counts)[:-1])
 
     @cached_property
     def padded(self) -> np.ndarray:
         """All outlines in their tile frames, ``(n, k, 2)``, shorter ones padded with their last vertex."""
-        counts = np.array([len(p) for p in self.local], dtype=int)
-        if len(counts) == 0:
-            return np.empty((0, 0, 2))
-        first = np.cumsum(counts) - counts
-        index = first[:, None] + np.minimum(np.arange(counts.max()), counts[:, None] - 1)
-        return np.vstack(self.local)[index]
+        return padded_rings(self.points, self.counts)
 
     @cached_property
     def outlines(self) -> np.ndarray:
         """Every outline as a shapely polygon in its tile frame, ``(n,)``."""
         return shapely.polygons(self.padded)
 
-    def take(self, index) -> "TangentPolygons":
+    def take(self, index) -> TangentPolygons:
         """The tiles ``index`` (a boolean mask or indices) alone."""
         index = np.flatnonzero(index) if np.asarray(index).dtype == bool else np.asarray(index, dtype=int)
-        return TangentPolygons([self.local[k] for k in index], self.centers[index], self.normals[index], self.u[index],
-                               self.v[index], self.radius[index])
+        first = np.cumsum(self.counts) - self.counts
+        rows = np.repeat(first[index] - (np.cumsum(self.counts[index]) - self.counts[index]), self.counts[index]) \
+            + np.arange(int(self.counts[index].sum()))
+        return TangentPolygons(self.points[rows], self.counts[index], self.centers[index], self.normals[index],
+                               self.u[index], self.v[index], self.radius[index])
 
     def rings(self) -> list[np.ndarray]:
         """Each outline in 3D, ``(k, 3)``, counter-clockwise seen from its normal."""
@@ -270,12 +284,11 @@ class SurfaceDomain:
         normals, u = self.directions(centers, np.asarray(angles, dtype=np.float64))
         v = np.cross(normals, u)
         if len(shapes) == 0:
-            return TangentPolygons([], centers, normals, u, v, np.empty(0))
+            return TangentPolygons(np.empty((0, 2)), np.empty(0, dtype=np.int64), centers, normals, u, v, np.empty(0))
         pts, owner = transform_rings(shapes, scales, np.zeros(len(shapes)))
-        cuts = np.cumsum([len(s) for s in shapes])[:-1]
         radius = np.zeros(len(shapes))
         np.maximum.at(radius, owner, np.hypot(pts[:, 0], pts[:, 1]))
-        return TangentPolygons(np.split(pts, cuts), centers, normals, u, v, radius)
+        return TangentPolygons(pts, np.bincount(owner, minlength=len(shapes)), centers, normals, u, v, radius)
 
     def conflicts(self, polygons: TangentPolygons) -> tuple[np.ndarray, np.ndarray]:
         """Colliding pairs in 3D (:func:`surface.collision.collisions`) and barrier-crossing tiles.
@@ -289,13 +302,13 @@ class SurfaceDomain:
         sig = np.hstack([tp.centers, tp.normals, tp.u, tp.padded.reshape(len(tp), -1)]) if len(tp) else np.empty((0, 0))
         last = self._cache.get("conflicts")
         if last is None or last[0].shape != sig.shape:
-            pairs = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, oriented=self.orientable)
+            pairs = collisions(tp.padded, tp.centers, tp.normals, tp.u, tp.v, oriented=self.orientable, counts=tp.counts)
             outside = self._crossing(tp)
         else:
             changed = (last[0] != sig).any(axis=1)
             kept = last[1][~changed[last[1]].any(axis=1)]
-            fresh = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, among=changed,
-                               oriented=self.orientable)
+            fresh = collisions(tp.padded, tp.centers, tp.normals, tp.u, tp.v, among=changed,
+                               oriented=self.orientable, counts=tp.counts)
             pairs = np.concatenate([kept, fresh]) if len(fresh) else kept
             pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
             outside = np.union1d(last[2][~changed[last[2]]], np.flatnonzero(changed)[self._crossing(tp.take(changed))]) \
@@ -343,7 +356,7 @@ class SurfaceDomain:
         p, _, _, surface_normal = self.locate(centers)
         on_surface = np.linalg.norm(p - centers, axis=1) <= 1e-6 * radius
         tangent = np.abs(np.einsum("ij,ij->i", surface_normal, normals)) >= np.cos(np.radians(1.0))
-        pairs, crossing = self.conflicts(TangentPolygons(local, centers, normals, u, v, radius))
+        pairs, crossing = self.conflicts(TangentPolygons.from_rings(local, centers, normals, u, v, radius))
         outside = np.union1d(crossing, np.flatnonzero(~(on_surface & tangent)))
         coverage = float(sum(polygon_area(r) for r in rings) / self.area)
         # each outline in its stated frame (reference frame at the centre turned by ``angle``) for the pose check
