@@ -108,7 +108,9 @@ class EngineParams:
         Sweeps of the final growth (:func:`mosaic2d.engine.growth.grow`, stage
         ``grow``, not in the paper): every tile grows about its centre until
         it touches a neighbour or the boundary, then tries small moves away
-        from a neighbour that let it grow further. 0 skips the stage.
+        from a neighbour that let it grow further. 0 skips the stage. Four by
+        default: the moves halve every sweep (suite ``grow`` has a row with
+        three, to show what the fourth adds).
     grow_step : float
         Largest linear growth of a tile per sweep (0.09: 9%).
     grow_limit : float
@@ -152,7 +154,7 @@ class EngineParams:
     shape_weights: tuple[float, ...] | None = None
     max_share: float | None = None
     control: bool = False
-    grow_sweeps: int = 3
+    grow_sweeps: int = 4
     grow_step: float = 0.09
     grow_limit: float = 1.2
     grow_move: float = 0.03
@@ -408,8 +410,12 @@ class Engine:
             coverage["fill"] = self.coverage(state)
         if "grow" in stages and self.sizing is None:  # tiles of a size hook keep their sizes
             with self.timer("grow"):
-                candidate = growth.grow(self, state)
-                if self._better(candidate, state):  # every step was checked; the whole layout is, once more
+                # every step was checked against its neighbours; the whole layout is checked once more, and a
+                # tile that fails it there (the overlap tolerance is relative to the mean area of the tiles
+                # checked together) is pulled back toward its pose before the growth
+                with self.timer("verification"):
+                    candidate = self._verified(state, growth.grow(self, state))
+                if self._better(candidate, state):
                     state = candidate
             coverage["grow"] = self.coverage(state)
         return state, coverage
@@ -448,14 +454,16 @@ class Engine:
             self._control(name, start, lambda s, j: self.shrink_relax(s, f"{name} control {j + 1}"), ran)
         return state
 
-    def colliding(self, state: TileState) -> np.ndarray:
+    def colliding(self, state: TileState, among: np.ndarray | None = None) -> np.ndarray:
         """``(n,) bool``: tiles of ``state`` that overlap another or leave the domain (the exact check).
 
         With a ``min_gap``, the outlines checked are the tiles grown by half of it
         (:meth:`outlines`): a tile is then also colliding when it comes closer
-        than the gap to another, or than half of it to the boundary.
+        than the gap to another, or than half of it to the boundary. With
+        ``among`` (``(n,) bool``), only pairs with one of those tiles are tested
+        (``Domain.conflicts``).
         """
-        return invalid_tiles(self.outlines(state), self.domain)
+        return invalid_tiles(self.outlines(state), self.domain, among)
 
     def outlines(self, state: TileState):
         """The outlines :meth:`colliding` checks (``Domain.tile_polygons``): the tiles, grown by half the gap."""
@@ -525,14 +533,16 @@ class Engine:
         overlap-free and inside the domain after every step.
         """
         step = np.ones(len(new))
-        current = new
+        current, moved = new, None
         for _ in range(4 * len(new)):
-            bad = self.colliding(current) & (step > 0)
+            # after the first test only the tiles just pulled back can collide anew: every other pair is
+            # as it was, and was clear (a colliding pair's tiles are both pulled back, or both at ``old``)
+            bad = self.colliding(current, moved) & (step > 0)
             if not bad.any():
                 return current
             self.reverted += int(bad.sum())
             step[bad] = np.where(step[bad] > 0.5 ** halvings, 0.5 * step[bad], 0.0)
-            current = self._blend(old, new, step)
+            current, moved = self._blend(old, new, step), bad
         return old
 
     def _blend(self, old: TileState, new: TileState, step: np.ndarray) -> TileState:
