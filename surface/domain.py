@@ -301,7 +301,8 @@ class SurfaceDomain:
         """
         tp = polygons
         if among is not None:
-            pairs = collisions(tp.local, tp.centers, tp.normals, tp.u, tp.v, among=among, oriented=self.orientable)
+            pairs = collisions(tp.padded, tp.centers, tp.normals, tp.u, tp.v, among=among, oriented=self.orientable,
+                               counts=tp.counts)
             return pairs, np.flatnonzero(among)[self._crossing(tp.take(among))]
         sig = np.hstack([tp.centers, tp.normals, tp.u, tp.padded.reshape(len(tp), -1)]) if len(tp) else np.empty((0, 0))
         last = self._cache.get("conflicts")
