@@ -240,9 +240,11 @@ class SurfaceDomain:
         """Charts of bounded normal spread covering every tile (Algorithm 2, line 4)."""
         centers = np.asarray(centers, dtype=np.float64)
         normals, u = self.directions(centers, angles)
+        v = np.cross(normals, u)
         tree = cKDTree(centers)
         # a tile's cell is bounded by tiles about one desired size away: two sizes reach all of them
         reach = self.support_reach * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
+        around = tree.query_ball_point(centers, reach)  # every tile's, at once: the groups partition the tiles
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
         charts = []
@@ -250,14 +252,14 @@ class SurfaceDomain:
             o = centers[group].mean(axis=0)
             e1 = _unit(np.cross(nc, AXIS_1 if abs(nc @ AXIS_1) < 0.9 else AXIS_2)[None])[0]
             basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
-            near = np.unique(np.concatenate([group, *tree.query_ball_point(centers[group], reach[group])]))
+            near = np.unique(np.concatenate([group, *around[group]]))
             support = near[self._facing(normals[near] @ nc) | np.isin(near, group)]
             r = float(np.linalg.norm(centers[support] - o, axis=1).max()) + float(reach[group].max())
             b = barrier[barrier_tree.query_ball_point(o, r)] if barrier_tree is not None else np.empty((0, 3))
             b = b[np.abs((b - o) @ nc) < 0.5 * r]
             c2 = (centers[support] - o) @ basis.T
             frame = ChartFrame(o, nc, basis, cKDTree(c2), (centers[support] - o) @ nc)
-            poses = (c2, _chart_frames(normals[support], u[support], basis))
+            poses = (c2, np.stack([u[support] @ basis.T, v[support] @ basis.T], axis=-1))  # as _chart_frames
             charts.append(Chart(np.sort(group), support, self._to_chart(frame), frame, (b - o) @ basis.T,
                                 self._region_of(frame, np.sort(group), centers), poses))
         return charts
