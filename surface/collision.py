@@ -101,7 +101,7 @@ def collisions(local, centers: np.ndarray, normals: np.ndarray, u: np.ndarray, v
 
 
 def padded_rings(points: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """Rings given one after another (``points (M, 2)``, ``counts (n,)``) as ``(n, k, 2)``, padded with their last vertex."""
+    """Rings one after another (``points (M, 2)``, ``counts (n,)``) as ``(n, k, 2)``, padded with their last vertex."""
     if len(counts) == 0:
         return np.empty((0, 0, 2))
     first = np.cumsum(counts) - counts

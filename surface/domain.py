@@ -309,7 +309,8 @@ class SurfaceDomain:
         sig = np.hstack([tp.centers, tp.normals, tp.u, tp.padded.reshape(len(tp), -1)]) if len(tp) else np.empty((0, 0))
         last = self._cache.get("conflicts")
         if last is None or last[0].shape != sig.shape:
-            pairs = collisions(tp.padded, tp.centers, tp.normals, tp.u, tp.v, oriented=self.orientable, counts=tp.counts)
+            pairs = collisions(tp.padded, tp.centers, tp.normals, tp.u, tp.v, oriented=self.orientable,
+                               counts=tp.counts)
             outside = self._crossing(tp)
         else:
             changed = (last[0] != sig).any(axis=1)

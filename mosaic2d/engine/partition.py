@@ -295,7 +295,7 @@ def _chords(points, labels, tri):
 
 @njit(cache=True)
 def _emit(start, end, label, near, at, block, ax, ay, bx, by, lx, ly, left, right, l0, l1, r0, r1):
-    """Chord a-b separating ``left`` (on the side of point l) from ``right``: row ``at`` and, reversed, ``at + block``."""
+    """Chord a-b between ``left`` (on the side of point l) and ``right``: row ``at``, and reversed ``at + block``."""
     if (bx - ax) * (ly - ay) - (by - ay) * (lx - ax) < 0:
         ax, ay, bx, by = bx, by, ax, ay
     start[at, 0], start[at, 1], end[at, 0], end[at, 1] = ax, ay, bx, by
