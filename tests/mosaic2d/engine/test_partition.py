@@ -84,6 +84,33 @@ def test_delaunay_matches_qhull_and_falls_back_on_float32_duplicates():
     assert len(np.unique(tri2)) == len(dup)
 
 
+def test_delaunay_keeps_the_fast_path_along_nearly_collinear_hull_samples():
+    """A flat arc on the hull (radius 100 extents): Qhull's triangles but the arc's slivers, none new."""
+    from scipy.spatial import Delaunay
+
+    from mosaic2d.engine.partition import _subdiv
+
+    rng = np.random.default_rng(0)
+    x = np.linspace(0, 1, 40)
+    arc = np.c_[x, 1 - (x - 0.5) ** 2 / 200]
+    pts = np.r_[rng.uniform(0, 1, (800, 2)) * [1, 0.98], arc]
+    result = _subdiv(pts)
+    assert result is not None  # Subdiv2D's own far vertices lose these slivers; its corners keep the check exact
+    tri, nb = result
+    fast, ref = ({tuple(t) for t in np.sort(s, 1)} for s in (tri, Delaunay(pts).simplices))
+    assert fast <= ref
+    a, b, c = (pts[list(t)] for t in zip(*sorted(ref - fast)))
+    u, v = b - a, c - a
+    twice_area = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    radius = np.prod([np.linalg.norm(p - q, axis=1) for p, q in ((a, b), (b, c), (c, a))], axis=0) / (2 * twice_area)
+    assert 0 < len(radius) < 10 and np.all(radius > 1.0)  # slivers along the hull alone, circumcircles far beyond it
+    for i in range(len(tri)):
+        for k in range(3):
+            j = nb[i, k]
+            if j >= 0:
+                assert {tri[i, (k + 1) % 3], tri[i, (k + 2) % 3]} <= set(tri[j])
+
+
 def _reference_regions(axis, limit):
     """Section 6.1's region growing as plain set iteration (the specification of the compiled search)."""
     tri, lab, T = axis.triangles, axis.labels, len(axis.triangles)
@@ -127,3 +154,16 @@ def test_adjacency_is_every_pair_of_tiles_joined_by_a_delaunay_edge():
                 joined.add((i, j))
     assert len(joined) > 25  # tiles have several neighbours each
     assert {tuple(p) for p in axis.adjacency().tolist()} == joined
+
+
+def test_reached_is_within_reach_of_one_of_the_k_nearest_centres():
+    from mosaic2d.engine.partition import reached
+
+    rng = np.random.default_rng(2)
+    points, centres, reach = rng.uniform(0, 10, (400, 2)), rng.uniform(0, 10, (12, 2)), rng.uniform(0, 4, 12)
+    d = np.linalg.norm(points[:, None] - centres[None], axis=2)
+    nearest = np.argsort(d, axis=1)[:, :3]
+    expected = (np.take_along_axis(d, nearest, axis=1) <= reach[nearest]).any(axis=1)
+    assert 0 < expected.sum() < len(points)
+    np.testing.assert_array_equal(reached(points, centres, reach, 3), expected)
+    np.testing.assert_array_equal(reached(points, centres[:2], reach[:2], 3), (d[:, :2] <= reach[:2]).any(axis=1))
