@@ -155,6 +155,8 @@ BLOCKS: dict[str, Block] = {
     "surface-timing": Block("surface-timing", ("run", "coverage", "seconds", *_STAGE_SECONDS),
                             note="the engine alone (no picture, GLB or mesh refinement), a process per job after a "
                                  "warm-up; seconds per engine stage"),
+    "image-timing": Block("image-timing", ("run", "coverage", "seconds", *_STAGE_SECONDS),
+                          note="the method call alone, a process after a warm-up; seconds per engine stage"),
     "surface": Block("surface", ("run", "paper", "source", "ours", *_STAGES, "grow", "tiles", "size_share", "seconds"),
                      note="the stage columns are the coverage after that stage, grow after the final growth (ours)"),
     "diversity": Block("diversity", ("run", "shapes", "tiles", "coverage", "top_share", "top_fair", "distinct",

@@ -22,7 +22,7 @@ def test_shipped_suites_load_and_cite_their_figures(name):
 
 def test_shipped_suites_are_the_benchmarks_and_quick():
     assert set(shipped_suites()) == {"classic", "cvt", "diversity", "fixed", "grow", "image", "pack", "paper", "quick",
-                                     "realtiles", "scale", "surface", "surface-timing"}
+                                     "realtiles", "scale", "surface", "surface-timing", "image-timing"}
 
 
 def test_each_paper_figure_is_given_once():
