@@ -296,10 +296,11 @@ class SurfaceDomain:
         """Colliding pairs in 3D (:func:`surface.collision.collisions`) and barrier-crossing tiles.
 
         Both verdicts depend on a tile's own geometry (and its partner's)
-        alone, so a call repeats only the tests of tiles whose geometry
-        differs from the previous call's tile of the same index: the engine's
-        verification asks again after pulling a few tiles back. With
-        ``among``, only pairs with one of those tiles are tested.
+        alone, so a full call repeats only the tests of tiles whose geometry
+        differs from the previous full call's tile of the same index: the
+        engine checks a layout it has just verified again before accepting a
+        round. With ``among``, only pairs with one of those tiles are tested
+        (the engine's verification after pulling a few tiles back, the growth).
         """
         tp = polygons
         if among is not None:
