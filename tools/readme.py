@@ -244,8 +244,8 @@ def straddle_cost(reports: Reports) -> str:
         if share <= 0.5 and "grow_%" in f and "grow_%" in b:
             best[name] = min(best.get(name, cost), cost)
     said = "; ".join(f"{name} {cost:.2f}" for name, cost in sorted(best.items()))
-    return ("\n".join(lines) + "\n\nCost of halving the straddling share (the least cost of a row with the final growth that halves it): "
-            + (said or "no row halves it") + ".\n")
+    return ("\n".join(lines) + "\n\nCost of halving the straddling share (the least cost of a row with the final "
+            "growth that halves it): " + (said or "no row halves it") + ".\n")
 
 
 def pictures(suite: str, rows: list[list[str]], width: str) -> Callable[[Reports], str]:

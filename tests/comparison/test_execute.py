@@ -143,8 +143,9 @@ def test_rerun_names_the_runs_that_today_s_code_runs_under_reuse(tmp_path, monke
     assert "4 jobs, 2 already done, 2 to run" in capsys.readouterr().out
     after = {(r["run"], r["seed"]): r["key"] for r in results(out)}
     assert [after[k] == before[k] for k in sorted(before)] == [True, True, False, False]  # a reused, b rerun
-    assert "2 jobs were made by earlier code than this report's and reused (`--reuse`): " in (out / "report.md").read_text()
-    assert "(runs a)." in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert "2 jobs were made by earlier code than this report's and reused (`--reuse`): " in report
+    assert "(runs a)." in report
     capsys.readouterr()
     assert compare(suite, out, "--reuse", "--rerun", "c") == 2
     assert compare(suite, out, "--rerun", "a") == 2

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from cli.comparison.suite import load_suite
-from tools.readme import BLOCKS, MARKER, SENTENCES, main, render_readme
+from tools.readme import BLOCKS, MARKER, SENTENCES, Reports, main, render_readme
 
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
@@ -27,8 +27,8 @@ def test_every_block_has_its_place_in_the_readme_under_its_command():
         assert f"<!-- generated: {name} (tools/readme.py) -->" in text and f"<!-- end: {name} -->" in text
     for name, block in BLOCKS.items():
         body = next(m["body"] for m in MARKER.finditer(text) if m["name"] == name)
-        assert re.search(rf"`mosaicist compare {block.suite}( --reuse( --rerun '[^']+')?)? -o benchmarks/{block.suite}`",
-                         body), name
+        command = rf"`mosaicist compare {block.suite}( --reuse( --rerun '[^']+')?)? -o benchmarks/{block.suite}`"
+        assert re.search(command, body), name
 
 
 def test_labels_and_paper_figures_are_the_suites_own():
@@ -108,7 +108,26 @@ def test_an_unknown_block_is_an_error():
 def test_every_file_the_readme_shows_or_links_is_committed():
     """Pictures and links into the repository point at files that exist (a rerun report renames its runs)."""
     text = README.read_text()
-    targets = set(re.findall(r'<img src="([^"]+)"', text)) | set(re.findall(r"\]\(((?:benchmarks|docs)/[^)\s]+)\)", text))
+    pictures = re.findall(r'<img src="([^"]+)"', text)
+    targets = set(pictures) | set(re.findall(r"\]\(((?:benchmarks|docs)/[^)\s]+)\)", text))
     assert targets
     missing = sorted(t for t in targets if not (ROOT / t).exists())
     assert not missing, f"README names files that are not in the repository: {missing}"
+
+
+def test_straddle_cost_takes_the_cheapest_row_that_halves_the_straddling(tmp_path):
+    """Against barriers off (20% straddling): soft 0.5 halves it at 3 points, soft 0.2 does not (12%), and a
+    row without the final growth does not count, however cheap."""
+
+    def run(features, coverage, straddling, barriers="soft", grown=True):
+        figures = {"picture_coverage_%": coverage, "straddling_%": straddling, **({"grow_%": coverage} if grown else {})}
+        return {"method": "image", "inputs": {"image": "p.png", "tiles": "stones"}, "summary": {"figures": figures},
+                "params": {"features": features, "barriers": barriers, "name": "p.png"}}
+
+    runs = [run(0.0, 86.0, 20.0), run(0.5, 83.0, 9.0), run(0.2, 85.5, 12.0), run(0.6, 85.9, 1.0, grown=False)]
+    (tmp_path / "image").mkdir()
+    (tmp_path / "image" / "results.json").write_text(json.dumps({"runs": runs}))
+    text = SENTENCES["straddle-cost"](Reports(tmp_path))
+    assert "| p | soft 0.5 | yes | 83.00 | 9.00 | 3.00 | 0.45 |" in text
+    assert "| p | soft 0.6 | no (earlier code) |" in text
+    assert text.rstrip().endswith("p 3.00.")
