@@ -21,6 +21,8 @@ import shapely
 from numba import njit
 from scipy.spatial import Delaunay
 
+from .outline import triangle_set_outlines
+
 #: Label of barrier samples (domain boundary, features).
 BARRIER = -1
 
@@ -63,10 +65,11 @@ class ChordalAxis:
     near: np.ndarray
 
     def edges(self) -> np.ndarray:
-        """Unique Delaunay edges, ``(E, 2)`` int."""
-        e = np.sort(self.triangles[:, _EDGES].reshape(-1, 2), axis=1).astype(np.int64)
-        key = np.unique(e[:, 0] * len(self.points) + e[:, 1])
-        return np.c_[key // len(self.points), key % len(self.points)]
+        """Unique Delaunay edges, ``(E, 2)`` int: each from the triangle of lower index beside it."""
+        t = np.arange(len(self.triangles))[:, None]
+        once = (self.neighbors < 0) | (self.neighbors > t)  # edge k is opposite vertex k
+        tri = np.asarray(self.triangles, dtype=np.int64)
+        return np.stack([np.roll(tri, -1, axis=1)[once], np.roll(tri, -2, axis=1)[once]], axis=1)
 
     def adjacency(self) -> np.ndarray:
         """Pairs ``(i, j)``, ``i < j``, of tiles joined by a Delaunay edge (section 6.1)."""
@@ -95,10 +98,7 @@ class ChordalAxis:
         region = _grow_regions(np.asarray(tri, dtype=np.int64), np.asarray(self.neighbors, dtype=np.int64),
                                np.asarray(lab, dtype=np.int64), np.asarray(self.points, dtype=np.float64), limit,
                                count)
-        T = len(tri)
-        tile, t = np.divmod(region, T)
-        polys = shapely.polygons(self.points[tri[t]])
-        return _group_union(polys, tile, count, shapely.coverage_union_all)  # triangles form a coverage
+        return triangle_set_outlines(tri, self.neighbors, self.points, region, count)
 
     def cells(self, count: int) -> np.ndarray:
         """Cell polygon of every label ``0..count-1``, ``(count,)`` object array.
@@ -196,27 +196,15 @@ def _reached(points, centres, reach, k):
     return out
 
 
-def _group_union(polys: np.ndarray, group: np.ndarray, count: int, union=shapely.union_all) -> np.ndarray:
+def _group_union(polys: np.ndarray, group: np.ndarray, count: int) -> np.ndarray:
     """Union of ``polys`` per group ``0..count-1``; empty polygon for empty groups."""
     out = np.empty(count, dtype=object)
     order = np.argsort(group, kind="stable")
     bounds = np.searchsorted(group[order], np.arange(count + 1))
     for i in range(count):
         part = polys[order[bounds[i]:bounds[i + 1]]]
-        out[i] = _union(part, union) if len(part) else shapely.Polygon()
+        out[i] = shapely.union_all(part) if len(part) else shapely.Polygon()
     return out
-
-
-def _union(polys: np.ndarray, union):
-    """``union(polys)``, or the general union where a fast coverage union refuses the input.
-
-    Delaunay triangles of nearly collinear samples (triangulated in float32 by
-    OpenCV) may overlap by rounding; GEOS's coverage union then stops.
-    """
-    try:
-        return union(polys)
-    except shapely.errors.GEOSException:
-        return shapely.union_all(polys)
 
 
 def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:

@@ -285,7 +285,7 @@ def test_same_seed_same_layout():
 
 @pytest.mark.parametrize("name", ["capsule", "hemisphere"])
 def test_full_algorithm_on_more_surfaces(name):
-    """Curved charts give float32 Delaunay slivers; hole regions still union (partition._union falls back)."""
+    """Curved charts give float32 Delaunay slivers; the full algorithm (hole regions included) still runs clean."""
     _, layout = packed(name, full=True)
     assert overlapping_pairs(layout) == []
 

@@ -1,0 +1,161 @@
+"""Outlines of sets of triangles of a triangulation, traced along their boundary edges.
+
+The hole regions of section 6.1 are sets of Delaunay triangles, one set per
+tile. Their outline is the union of the triangles; rather than build a
+polygon per triangle and union them (GEOS), the boundary edges (those whose
+neighbouring triangle is not in the set) are chained into rings directly.
+At every boundary vertex the walk turns around it through the set's
+triangles to the next boundary edge, so a set that touches itself at a
+vertex gives rings that meet there without crossing, as a union would.
+Counter-clockwise rings are shells, clockwise ones holes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from numba import njit
+
+
+def triangle_set_outlines(triangles: np.ndarray, neighbors: np.ndarray, points: np.ndarray, keys: np.ndarray,
+                          count: int) -> np.ndarray:
+    """The union of every set of triangles, ``(count,)`` polygons (empty where a set is).
+
+    Parameters
+    ----------
+    triangles, neighbors : (T, 3) int
+        Vertex indices, and the triangle across the edge opposite each vertex
+        (``-1`` on the hull), as :class:`scipy.spatial.Delaunay` gives them.
+    points : (N, 2) float
+    keys : (K,) int
+        ``set * T + triangle`` of every member, sorted.
+    count : int
+        Number of sets.
+
+    Returns
+    -------
+    (count,) object array of shapely Polygon (a MultiPolygon where a set
+    has parts that meet at a vertex only).
+    """
+    tri = np.asarray(triangles, dtype=np.int64)
+    nb = np.asarray(neighbors, dtype=np.int64)
+    p = np.asarray(points, dtype=np.float64)
+    vertex, start, owner = _rings(*_counter_clockwise(tri, nb, p), np.asarray(keys, dtype=np.int64), len(tri), len(p))
+    xy = p[vertex]
+    sizes = np.diff(start)
+    nxt = np.roll(np.arange(len(xy)), -1)
+    nxt[start[1:] - 1] = start[:-1]  # each ring's last vertex closes on its first
+    cross = xy[:, 0] * xy[nxt, 1] - xy[nxt, 0] * xy[:, 1]
+    area = np.add.reduceat(cross, start[:-1]) if len(sizes) else np.empty(0)
+    rings = shapely.linearrings(np.insert(xy, start[1:], xy[start[:-1]], axis=0),
+                                indices=np.repeat(np.arange(len(sizes)), sizes + 1)) if len(sizes) else np.empty(0)
+    out = np.full(count, shapely.Polygon(), dtype=object)
+    per = np.bincount(owner, minlength=count)
+    single = per[owner] == 1
+    out[owner[single]] = shapely.polygons(rings[single])
+    for s in np.flatnonzero(per > 1):
+        mine = np.flatnonzero(owner == s)
+        out[s] = _assemble(rings[mine], area[mine])
+    return out
+
+
+def _assemble(rings: np.ndarray, area: np.ndarray):
+    """A polygon from shells (positive area) and holes: each hole goes to the smallest shell around it.
+
+    (A part of the set may lie inside a hole of another part, so the smallest one covering it.)
+    """
+    shells, holes = rings[area > 0], rings[area < 0]  # a ring of no area (a float32 sliver) is dropped
+    if len(shells) == 1:
+        return shapely.Polygon(shells[0], holes)
+    outer = shapely.polygons(shells)
+    owner = [min(np.flatnonzero(shapely.covers(outer, shapely.Polygon(h))), key=lambda k: outer[k].area)
+             for h in holes]
+    return shapely.MultiPolygon([shapely.Polygon(s, [h for h, o in zip(holes, owner) if o == k])
+                                 for k, s in enumerate(shells)])
+
+
+def _counter_clockwise(tri: np.ndarray, nb: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles (and their neighbour columns) reordered so that every one is counter-clockwise."""
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    cw = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]) < 0
+    if not cw.any():
+        return tri, nb
+    tri, nb = tri.copy(), nb.copy()
+    tri[cw, 1], tri[cw, 2] = tri[cw, 2], tri[cw, 1].copy()
+    nb[cw, 1], nb[cw, 2] = nb[cw, 2], nb[cw, 1].copy()
+    return tri, nb
+
+
+@njit(cache=True)
+def _rings(tri, nb, keys, T, N):
+    """Boundary rings of every set: vertex indices ring after ring, ring starts ``(R + 1,)``, ring owners ``(R,)``.
+
+    Edge ``k`` of triangle ``t`` runs from ``tri[t, k + 1]`` to ``tri[t, k + 2]``
+    (indices mod 3), opposite vertex ``k``; with counter-clockwise triangles
+    the set lies on its left. A walk that comes back to a vertex it passed
+    (a hole touching the shell there) is cut into simple rings at it.
+    """
+    stamp = np.full(T, -1, dtype=np.int64)
+    seen = np.zeros(3 * T, dtype=np.bool_)
+    pos = np.full(N, -1, dtype=np.int64)  # place of a vertex in the walk
+    walk = np.empty(3 * len(keys) + 1, dtype=np.int64)
+    vertex = np.empty(3 * len(keys) + 1, dtype=np.int64)
+    start = np.zeros(3 * len(keys) + 1, dtype=np.int64)
+    owner = np.empty(3 * len(keys), dtype=np.int64)
+    size = rings = 0
+    lo = 0
+    while lo < len(keys):
+        s = keys[lo] // T
+        hi = lo
+        while hi < len(keys) and keys[hi] // T == s:
+            stamp[keys[hi] % T] = s
+            hi += 1
+        for j in range(lo, hi):
+            t0 = keys[j] % T
+            for k0 in range(3):
+                if seen[3 * t0 + k0] or (nb[t0, k0] >= 0 and stamp[nb[t0, k0]] == s):
+                    continue
+                t, k, w = t0, k0, 0
+                while True:
+                    seen[3 * t + k] = True
+                    v = tri[t, (k + 1) % 3]
+                    if pos[v] >= 0:  # a loop closed at v: it is a ring of its own
+                        at = pos[v]
+                        size = _emit(walk, at, w, vertex, size, pos)
+                        owner[rings] = s
+                        rings += 1
+                        start[rings] = size
+                        w = at
+                    pos[v] = w
+                    walk[w] = v
+                    w += 1
+                    b = tri[t, (k + 2) % 3]
+                    at = (k + 2) % 3  # b's place in t; turn around b through the set to its next boundary edge
+                    while True:
+                        k = (at + 2) % 3  # the edge of t leaving b
+                        across = nb[t, k]
+                        if across < 0 or stamp[across] != s:
+                            break
+                        t = across
+                        at = 0 if tri[t, 0] == b else (1 if tri[t, 1] == b else 2)
+                    if t == t0 and k == k0:
+                        break
+                size = _emit(walk, 0, w, vertex, size, pos)
+                owner[rings] = s
+                rings += 1
+                start[rings] = size
+        for j in range(lo, hi):
+            t = keys[j] % T
+            seen[3 * t] = seen[3 * t + 1] = seen[3 * t + 2] = False
+        lo = hi
+    return vertex[:size], start[:rings + 1], owner[:rings]
+
+
+@njit(cache=True)
+def _emit(walk, lo, hi, vertex, size, pos):
+    """Append ``walk[lo:hi]`` to ``vertex`` at ``size`` as a ring, forget those vertices' places; the new size."""
+    for q in range(lo, hi):
+        vertex[size] = walk[q]
+        size += 1
+        pos[walk[q]] = -1
+    return size
