@@ -8,6 +8,12 @@ At every boundary vertex the walk turns around it through the set's
 triangles to the next boundary edge, so a set that touches itself at a
 vertex gives rings that meet there without crossing, as a union would.
 Counter-clockwise rings are shells, clockwise ones holes.
+
+The triangles are oriented consistently through their adjacency (each
+component from its largest triangle), not one by one from their signed
+areas: a float32 Delaunay sliver mapped back to float64 points may have the
+wrong sign. A set whose walk does not close, or whose outline is not valid,
+is the union of its triangles instead.
 """
 
 from __future__ import annotations
@@ -38,24 +44,33 @@ def triangle_set_outlines(triangles: np.ndarray, neighbors: np.ndarray, points: 
     has parts that meet at a vertex only).
     """
     tri = np.asarray(triangles, dtype=np.int64)
-    nb = np.asarray(neighbors, dtype=np.int64)
     p = np.asarray(points, dtype=np.float64)
-    vertex, start, owner = _rings(*_counter_clockwise(tri, nb, p), np.asarray(keys, dtype=np.int64), len(tri), len(p))
+    keys = np.asarray(keys, dtype=np.int64)
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    tri, nb = _oriented(tri, np.asarray(neighbors, dtype=np.int64), area, np.argsort(-np.abs(area), kind="stable"))
+    vertex, start, owner, failed = _rings(tri, nb, keys, len(tri), len(p), count)
     xy = p[vertex]
     sizes = np.diff(start)
-    nxt = np.roll(np.arange(len(xy)), -1)
-    nxt[start[1:] - 1] = start[:-1]  # each ring's last vertex closes on its first
-    cross = xy[:, 0] * xy[nxt, 1] - xy[nxt, 0] * xy[:, 1]
-    area = np.add.reduceat(cross, start[:-1]) if len(sizes) else np.empty(0)
-    rings = shapely.linearrings(np.insert(xy, start[1:], xy[start[:-1]], axis=0),
-                                indices=np.repeat(np.arange(len(sizes)), sizes + 1)) if len(sizes) else np.empty(0)
     out = np.full(count, shapely.Polygon(), dtype=object)
-    per = np.bincount(owner, minlength=count)
-    single = per[owner] == 1
-    out[owner[single]] = shapely.polygons(rings[single])
-    for s in np.flatnonzero(per > 1):
-        mine = np.flatnonzero(owner == s)
-        out[s] = _assemble(rings[mine], area[mine])
+    if len(sizes):
+        nxt = np.roll(np.arange(len(xy)), -1)
+        nxt[start[1:] - 1] = start[:-1]  # each ring's last vertex closes on its first
+        ring_area = np.add.reduceat(xy[:, 0] * xy[nxt, 1] - xy[nxt, 0] * xy[:, 1], start[:-1])
+        rings = shapely.linearrings(np.insert(xy, start[1:], xy[start[:-1]], axis=0),
+                                    indices=np.repeat(np.arange(len(sizes)), sizes + 1))
+        per = np.bincount(owner, minlength=count)
+        single = per[owner] == 1
+        out[owner[single]] = shapely.polygons(rings[single])
+        for s in np.flatnonzero(per > 1):
+            mine = np.flatnonzero(owner == s)
+            out[s] = _assemble(rings[mine], ring_area[mine])
+    redo = np.flatnonzero(failed | ~shapely.is_valid(out))
+    if len(redo):
+        mine = np.isin(keys // len(tri), redo)
+        polys = shapely.polygons(p[np.asarray(triangles)[keys[mine] % len(tri)]])
+        for s in redo:
+            out[s] = shapely.union_all(polys[keys[mine] // len(tri) == s])
     return out
 
 
@@ -74,21 +89,51 @@ def _assemble(rings: np.ndarray, area: np.ndarray):
                                  for k, s in enumerate(shells)])
 
 
-def _counter_clockwise(tri: np.ndarray, nb: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles (and their neighbour columns) reordered so that every one is counter-clockwise."""
-    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
-    cw = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]) < 0
-    if not cw.any():
-        return tri, nb
+@njit(cache=True)
+def _oriented(tri, nb, area, order):
+    """Triangles (and their neighbour columns) reordered so that adjacent ones agree, each component
+    counter-clockwise by its largest triangle (``order``: by decreasing absolute area).
+
+    Two triangles agree when they run along their shared edge in opposite directions.
+    """
     tri, nb = tri.copy(), nb.copy()
-    tri[cw, 1], tri[cw, 2] = tri[cw, 2], tri[cw, 1].copy()
-    nb[cw, 1], nb[cw, 2] = nb[cw, 2], nb[cw, 1].copy()
+    done = np.zeros(len(tri), dtype=np.bool_)
+    queue = np.empty(len(tri), dtype=np.int64)
+    for seed in order:
+        if done[seed]:
+            continue
+        if area[seed] < 0:
+            _flip(tri, nb, seed)
+        done[seed] = True
+        queue[0] = seed
+        head, tail = 0, 1
+        while head < tail:
+            t = queue[head]
+            head += 1
+            for k in range(3):
+                u = nb[t, k]
+                if u < 0 or done[u]:
+                    continue
+                a = tri[t, (k + 1) % 3]  # t runs a -> b along the shared edge; u must run b -> a
+                at = 0 if tri[u, 0] == a else (1 if tri[u, 1] == a else 2)
+                if tri[u, (at + 2) % 3] != tri[t, (k + 2) % 3]:
+                    _flip(tri, nb, u)
+                done[u] = True
+                queue[tail] = u
+                tail += 1
     return tri, nb
 
 
 @njit(cache=True)
-def _rings(tri, nb, keys, T, N):
-    """Boundary rings of every set: vertex indices ring after ring, ring starts ``(R + 1,)``, ring owners ``(R,)``.
+def _flip(tri, nb, t):
+    tri[t, 1], tri[t, 2] = tri[t, 2], tri[t, 1]
+    nb[t, 1], nb[t, 2] = nb[t, 2], nb[t, 1]
+
+
+@njit(cache=True)
+def _rings(tri, nb, keys, T, N, count):
+    """Boundary rings of every set: vertex indices ring after ring, ring starts ``(R + 1,)``, ring owners
+    ``(R,)``, and the sets whose walk did not close ``(count,) bool`` (inconsistent input; no rings).
 
     Edge ``k`` of triangle ``t`` runs from ``tri[t, k + 1]`` to ``tri[t, k + 2]``
     (indices mod 3), opposite vertex ``k``; with counter-clockwise triangles
@@ -98,10 +143,12 @@ def _rings(tri, nb, keys, T, N):
     stamp = np.full(T, -1, dtype=np.int64)
     seen = np.zeros(3 * T, dtype=np.bool_)
     pos = np.full(N, -1, dtype=np.int64)  # place of a vertex in the walk
-    walk = np.empty(3 * len(keys) + 1, dtype=np.int64)
-    vertex = np.empty(3 * len(keys) + 1, dtype=np.int64)
-    start = np.zeros(3 * len(keys) + 1, dtype=np.int64)
-    owner = np.empty(3 * len(keys), dtype=np.int64)
+    # a set of m triangles has at most 3m boundary edges, and a walk turns across at most 3m inner ones
+    walk = np.empty(6 * len(keys) + 6, dtype=np.int64)
+    vertex = np.empty(6 * len(keys) + 6, dtype=np.int64)
+    start = np.zeros(6 * len(keys) + 6, dtype=np.int64)
+    owner = np.empty(6 * len(keys) + 6, dtype=np.int64)
+    failed = np.zeros(count, dtype=np.bool_)
     size = rings = 0
     lo = 0
     while lo < len(keys):
@@ -110,10 +157,11 @@ def _rings(tri, nb, keys, T, N):
         while hi < len(keys) and keys[hi] // T == s:
             stamp[keys[hi] % T] = s
             hi += 1
+        size0, rings0, steps = size, rings, 0
         for j in range(lo, hi):
             t0 = keys[j] % T
             for k0 in range(3):
-                if seen[3 * t0 + k0] or (nb[t0, k0] >= 0 and stamp[nb[t0, k0]] == s):
+                if failed[s] or seen[3 * t0 + k0] or (nb[t0, k0] >= 0 and stamp[nb[t0, k0]] == s):
                     continue
                 t, k, w = t0, k0, 0
                 while True:
@@ -132,23 +180,29 @@ def _rings(tri, nb, keys, T, N):
                     b = tri[t, (k + 2) % 3]
                     at = (k + 2) % 3  # b's place in t; turn around b through the set to its next boundary edge
                     while True:
+                        steps += 1
+                        if steps > 6 * (hi - lo):  # more edges than the set has: inconsistent input
+                            failed[s] = True
+                            break
                         k = (at + 2) % 3  # the edge of t leaving b
                         across = nb[t, k]
                         if across < 0 or stamp[across] != s:
                             break
                         t = across
                         at = 0 if tri[t, 0] == b else (1 if tri[t, 1] == b else 2)
-                    if t == t0 and k == k0:
+                    if failed[s] or (t == t0 and k == k0):
                         break
                 size = _emit(walk, 0, w, vertex, size, pos)
                 owner[rings] = s
                 rings += 1
                 start[rings] = size
+        if failed[s]:
+            size, rings = size0, rings0
         for j in range(lo, hi):
             t = keys[j] % T
             seen[3 * t] = seen[3 * t + 1] = seen[3 * t + 2] = False
         lo = hi
-    return vertex[:size], start[:rings + 1], owner[:rings]
+    return vertex[:size], start[:rings + 1], owner[:rings], failed
 
 
 @njit(cache=True)

@@ -51,3 +51,23 @@ def test_empty_sets_are_empty_polygons():
     dt = Delaunay(np.array([[0, 0], [1, 0], [0, 1], [1, 1]], dtype=float))
     got = triangle_set_outlines(dt.simplices, dt.neighbors, dt.points, np.array([2 * len(dt.simplices)]), 3)
     assert got[0].is_empty and got[1].is_empty and got[2].area == pytest.approx(0.5)
+
+
+def test_triangles_wound_either_way_and_inconsistent_neighbours_still_give_the_union():
+    """Half the triangles reversed (a sliver's float32 sign), and a neighbour table with a wrong entry
+    (a walk that cannot close: that set falls back to the union of its triangles)."""
+    rng = np.random.default_rng(3)
+    points = rng.uniform(0, 10, (60, 2))
+    dt = Delaunay(points)
+    tri, nb = dt.simplices.copy(), dt.neighbors.copy()
+    flip = rng.random(len(tri)) < 0.5
+    tri[flip, 1], tri[flip, 2] = tri[flip, 2], tri[flip, 1].copy()
+    nb[flip, 1], nb[flip, 2] = nb[flip, 2], nb[flip, 1].copy()
+    keys = np.arange(len(tri))
+    want = _union(points, dt.simplices, keys, 1)[0]
+    assert shapely.equals(triangle_set_outlines(tri, nb, points, keys, 1)[0], want)
+    inner = np.flatnonzero((nb >= 0).all(axis=1))
+    broken = nb.copy()
+    broken[inner[0], 0] = inner[1] if broken[inner[0], 0] != inner[1] else inner[2]
+    got = triangle_set_outlines(tri, broken, points, keys, 1)[0]
+    assert shapely.is_valid(got) and shapely.equals(got, want)
