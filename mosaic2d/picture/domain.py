@@ -14,13 +14,17 @@ The slit's two sides are domain boundary, so the engine's barrier samples,
 its containment and its exact inside check keep tiles off them, and
 ``mosaicist check`` verifies that from the layout file alone.
 
-Soft barriers (``barriers="soft"``) keep the same boundaries as barrier
-samples of the partition (section 5.3) without cutting them out of the
-domain: the chordal-axis cells of Algorithm 2 stop at them, so the
-continuous optimisation keeps tiles off them, but the exact inside check does
-not, so a tile that the combinatorial moves place across one (or that grows
-between two samples) stays. They trade a few straddling tiles for coverage
-(``mosaicist bench image``).
+Soft barriers (``barriers="soft"``) keep the same boundaries, smoothed at
+tile scale (:data:`SOFT_SMOOTHING`), as barrier samples of the partition
+(section 5.3) without cutting them out of the domain: the chordal-axis cells
+of Algorithm 2 stop at them, so the continuous optimisation keeps tiles off
+them. The exact check refuses a tile once a share of it
+(:data:`~mosaic2d.picture.straddle.ACROSS_SHARE`) lies across one, measured on
+the pixels of the regions they separate
+(:class:`~mosaic2d.picture.straddle.BarrierRegions`), so that hole filling and
+the final growth cannot put tiles across them either, while a tile may still
+reach over a boundary by a sliver. They trade a few straddling tiles for
+coverage (``mosaicist compare image``).
 
 Edge-following tiles (``orient="edges"``): the domain fixes every tile's
 angle to the picture's orientation field at its centre
@@ -40,6 +44,7 @@ from shapely.geometry import box
 from ..errors import GeometryError
 from ..plane import PlaneDomain
 from .flow import edge_field, field_at
+from .straddle import BarrierRegions
 
 #: Mean colour gradient along a shared boundary (CIE76 units per pixel) below which adjacent segments
 #: merge, at ``--features`` 1 and at ``--features`` -> 0.
@@ -52,6 +57,14 @@ REFERENCE_FEATURES = 0.5
 SLIT_WIDTH = 0.002
 #: Tiles start at least this far (in tile sizes) from the domain boundary and the barrier slits.
 BARRIER_CLEARANCE = 0.35
+#: Tiles start at least this far (in tile sizes) from soft barriers: clear of them at their initial size (a
+#: tenth), yet so close that thin regions between barriers get their share of the tiles.
+SOFT_CLEARANCE = 0.1
+#: Boundary lines are simplified by this many pixels (the pixel staircase smoothed out) ...
+BOUNDARY_TOLERANCE = 0.7
+#: ... and soft barriers by this many tile sizes: wiggles finer than a tile would only keep tiles off the line's
+#: corners, and the exact check judges a tile across on the pixels (:class:`~mosaic2d.picture.straddle.BarrierRegions`).
+SOFT_SMOOTHING = 0.2
 #: Smallest-to-largest desired tile size at ``--adaptive`` 1.
 ADAPTIVE_RANGE = 3.0
 #: ``barriers`` choices: strong boundaries cut out of the domain, or barrier samples alone.
@@ -148,7 +161,7 @@ def absorb_thin_regions(labels: np.ndarray, radius: float) -> np.ndarray:
     return np.unique(labels, return_inverse=True)[1].reshape(labels.shape)
 
 
-def region_boundaries(labels: np.ndarray, tolerance: float = 0.7) -> shapely.Geometry:
+def region_boundaries(labels: np.ndarray, tolerance: float = BOUNDARY_TOLERANCE) -> shapely.Geometry:
     """The pixel edges between differently labelled pixels, merged into lines and simplified.
 
     Edges lie half-way between pixel centres (pixel ``(r, c)`` is centred at
@@ -203,6 +216,9 @@ class ImageDomain(PlaneDomain):
         pi); ``None``: tiles rotate freely.
     barriers : {"slits", "soft"}
         Whether the features are cut out of the geometry or only barrier samples.
+    regions : BarrierRegions or None
+        Soft barriers: the regions the features separate, for the exact
+        check (:meth:`conflicts`); ``None`` otherwise.
     """
 
     size_grid: np.ndarray | None = field(default=None, repr=False)
@@ -210,6 +226,7 @@ class ImageDomain(PlaneDomain):
     features: shapely.Geometry | None = field(default=None, repr=False)
     axis_field: np.ndarray | None = field(default=None, repr=False)
     barriers: str = "slits"
+    regions: BarrierRegions | None = field(default=None, repr=False)
     _samples: dict = field(default_factory=dict, init=False, repr=False)  # barrier samples by spacing
 
     @property
@@ -259,16 +276,36 @@ class ImageDomain(PlaneDomain):
             self._samples[spacing] = samples
         return self._samples[spacing]
 
+    def conflicts(self, polygons, among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The plane's exact check; with soft barriers, tiles reaching across one count as outside too.
+
+        A tile across a soft barrier (:meth:`BarrierRegions.across`) is
+        refused as one leaving the domain is: the engine pulls it back, or
+        undoes the move that put it there.
+        """
+        pairs, outside = super().conflicts(polygons, among)
+        if self.regions is None:
+            return pairs, outside
+        polys = np.asarray(polygons, dtype=object)
+        subjects = np.arange(len(polys)) if among is None else np.flatnonzero(among)
+        return pairs, np.union1d(outside, subjects[self.regions.across(polys[subjects])])
+
     def initial_positions(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """Blue-noise positions at least :data:`BARRIER_CLEARANCE` tile sizes inside the domain.
+        """Blue-noise positions at least :data:`BARRIER_CLEARANCE` tile sizes inside the domain and off soft barriers.
 
         A tile started on a barrier slit has its samples on both sides of it
         and its cell split in two, and cannot grow out of it; so tiles start
         clear of the slits (parts too small for that keep their full extent).
+        Soft barriers do not split cells, but the exact check would refuse a
+        tile started across one (:meth:`conflicts`): tiles start
+        :data:`SOFT_CLEARANCE` tile sizes off them.
         """
-        clearance = BARRIER_CLEARANCE * float(np.sqrt(self.area / max(n, 1)))
-        parts = [p.buffer(-clearance) for p in self.polygons]
+        size = float(np.sqrt(self.area / max(n, 1)))
+        parts = [p.buffer(-BARRIER_CLEARANCE * size) for p in self.polygons]
         inner = shapely.union_all([q if q.area > 0.05 * p.area else p for p, q in zip(self.polygons, parts)])
+        if self.regions is not None:
+            clear = shapely.difference(inner, self.regions.lines.buffer(SOFT_CLEARANCE * size))
+            inner = clear if clear.area > 0.05 * inner.area else inner
         return self.spread(inner, n, rng)
 
     def size_field(self, centers: np.ndarray) -> np.ndarray:
@@ -296,7 +333,9 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
     adaptive : float in [0, 1]
         How much smaller tiles get where the picture has detail; 0 uniform.
     barriers : {"slits", "soft"}
-        Strong boundaries cut out of the domain (hard), or barrier samples only (soft).
+        Strong boundaries cut out of the domain (hard), or barrier samples,
+        smoothed at tile scale (:data:`SOFT_SMOOTHING`), with the exact
+        check's refusal of tiles across them (soft).
     orient : {"free", "edges"}
         ``edges``: the domain holds every tile at the picture's orientation
         field (:func:`~mosaic2d.picture.flow.edge_field`, seeded by ``seed``).
@@ -319,9 +358,14 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
     if mask is not None:
         # mask contours trace pixel centres; the domain is the mask's pixels' union within the picture
         geometry = from_mask(mask, name=name).geometry.buffer(0.5, join_style="mitre").intersection(geometry)
-    outline, slits = geometry, None
+    outline, slits, regions = geometry, None, None
     if features > 0:
-        slits = region_boundaries(segment_regions(image, tile_size, features))
+        labels = segment_regions(image, tile_size, features)
+        if barriers == "soft":
+            slits = region_boundaries(labels, max(BOUNDARY_TOLERANCE, SOFT_SMOOTHING * tile_size))
+            regions = BarrierRegions(labels, slits) if not slits.is_empty else None
+        else:
+            slits = region_boundaries(labels)
     if slits is not None and barriers == "slits":
         geometry = shapely.difference(geometry, slits.buffer(0.5 * SLIT_WIDTH * tile_size))
         geometry = shapely.make_valid(geometry)
@@ -336,7 +380,7 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
         grid = grid * np.sqrt(np.mean(grid[inside] ** -2.0))
     axes = edge_field(image, tile_size, seed=seed) if orient == "edges" else None
     return ImageDomain(geometry, name=name, size_grid=grid, outline=outline, features=slits, axis_field=axes,
-                       barriers=barriers)
+                       barriers=barriers, regions=regions)
 
 
 def _inside_pixels(geometry, shape) -> np.ndarray:

@@ -1,14 +1,18 @@
-"""Soft feature barriers: the boundaries stop the tiles' cells without being cut out of the picture."""
+"""Soft feature barriers: the boundaries stop the tiles' cells and the exact check refuses tiles across them,
+without being cut out of the picture."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 
 from mosaic2d.invariants import validate
-from mosaic2d.picture.domain import image_domain, segment_regions
+from mosaic2d.picture.colour import tile_index_map
+from mosaic2d.picture.domain import SOFT_CLEARANCE, SOFT_SMOOTHING, image_domain, segment_regions
 from mosaic2d.picture.mosaic import image_mosaic
-from mosaic2d.picture.quality import image_quality
+from mosaic2d.picture.quality import image_quality, straddling_tiles
+from mosaic2d.picture.straddle import ACROSS_SHARE, BarrierRegions
 from mosaic2d.tilesets import load_tileset
 
 
@@ -21,11 +25,14 @@ def two_discs() -> np.ndarray:
     return img
 
 
-def test_soft_barriers_keep_the_whole_picture_and_sample_the_boundaries():
+def test_soft_barriers_keep_the_whole_picture_and_sample_the_boundaries_smoothed():
     img = two_discs()
     soft, slits = (image_domain(img, 12.0, features=0.5, barriers=b) for b in ("soft", "slits"))
     assert soft.area == pytest.approx(140 * 100) and slits.area < soft.area
-    assert len(soft.barrier_samples(1.0)) == len(slits.barrier_samples(1.0))  # the same barriers for the partition
+    # the same boundaries for the partition, simplified at tile scale
+    assert shapely.hausdorff_distance(soft.features, slits.features) <= SOFT_SMOOTHING * 12.0
+    assert len(shapely.get_coordinates(soft.features)) < len(shapely.get_coordinates(slits.features))
+    assert len(soft.barrier_samples(1.0)) == pytest.approx(len(slits.barrier_samples(1.0)), rel=0.1)
 
 
 def test_barrier_samples_are_made_once_per_spacing():
@@ -50,3 +57,53 @@ def test_soft_barriers_keep_tiles_off_the_boundaries(runs):
     for layout in layouts.values():
         validate(layout)
     assert share["soft"] <= 0.5 * share[None] and share[None] > 0, share  # no barriers: tiles do straddle
+
+
+def halves() -> BarrierRegions:
+    """Regions 0 (x < 49.5) and 1 of a 100 x 100 picture, and the line between them."""
+    labels = np.zeros((100, 100), dtype=np.int64)
+    labels[:, 50:] = 1
+    return BarrierRegions(labels, shapely.LineString([(49.5, -0.5), (49.5, 99.5)]))
+
+
+@pytest.mark.parametrize(("left", "across"), [(30.0, False), (39.0, False), (42.0, True), (44.5, True),
+                                              (60.0, False)])
+def test_a_tile_is_across_once_a_share_of_it_lies_beyond_the_barrier(left, across):
+    # a 10 px square from x = left: none, none, a quarter, half of it beyond x = 49.5; then all of it
+    assert halves().across([shapely.box(left, 20.0, left + 10.0, 30.0)]).tolist() == [across]
+
+
+def test_only_tiles_that_meet_a_barrier_are_measured_and_empty_input_is_fine():
+    regions = halves()
+    assert regions.across([]).shape == (0,)
+    far = [shapely.box(5, 5, 15, 15), shapely.box(80, 5, 95, 20)]
+    assert not regions.across(far).any()
+
+
+def test_soft_domain_refuses_tiles_across_a_barrier_as_outside():
+    img = two_discs()
+    soft, slits = (image_domain(img, 12.0, features=0.5, barriers=b) for b in ("soft", "slits"))
+    assert slits.regions is None and image_domain(img, 12.0, features=0.0, barriers="soft").regions is None
+    inside, across = shapely.box(40, 45, 50, 55), shapely.box(70, 45, 82, 57)  # in the red disc; over its edge
+    pairs, outside = soft.conflicts([inside, across])
+    assert len(pairs) == 0 and outside.tolist() == [1]
+    assert soft.conflicts([inside, across], among=np.array([False, True]))[1].tolist() == [1]
+    assert soft.conflicts([inside, across], among=np.array([True, False]))[1].tolist() == []
+
+
+def test_soft_tiles_start_clear_of_the_barriers():
+    domain = image_domain(two_discs(), 12.0, features=0.5, barriers="soft")
+    start = domain.initial_positions(60, np.random.default_rng(0))
+    clearance = SOFT_CLEARANCE * np.sqrt(domain.area / 60)
+    assert shapely.distance(domain.features, shapely.points(start)).min() >= clearance * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("tiles", ["convex:12", "stones"])
+def test_no_stage_leaves_a_tile_across_a_soft_barrier(tiles):
+    # without the exact check's refusal, hole filling and the final growth put 3-4 of about 65 tiles across
+    img = two_discs()
+    layout = image_mosaic(img, load_tileset(tiles), n=60, features=0.5, barriers="soft", seed=1)
+    validate(layout)
+    index = tile_index_map([t.polygon for t in layout.tiles], img.shape[:2])
+    across = straddling_tiles(index, segment_regions(img, 12.0, 0.5), len(layout.tiles), share=2 * ACROSS_SHARE)
+    assert len(across) == 0 and layout.stats["coverage"]["grow"] > 0.75
