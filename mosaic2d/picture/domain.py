@@ -363,7 +363,7 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
         labels = segment_regions(image, tile_size, features)
         if barriers == "soft":
             slits = region_boundaries(labels, max(BOUNDARY_TOLERANCE, SOFT_SMOOTHING * tile_size))
-            regions = BarrierRegions(labels, slits) if not slits.is_empty else None
+            regions = BarrierRegions(labels, region_boundaries(labels)) if not slits.is_empty else None
         else:
             slits = region_boundaries(labels)
     if slits is not None and barriers == "slits":

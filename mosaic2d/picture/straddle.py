@@ -25,6 +25,9 @@ import shapely
 ACROSS_SHARE = 0.05
 #: Points per side of the grid over a tile's bounding box at which its regions are looked up.
 SHARE_GRID = 10
+#: Tiles within this many pixels of a barrier line are measured (the lines are the regions' pixel edges
+#: simplified by less: :data:`mosaic2d.picture.domain.BOUNDARY_TOLERANCE`).
+NEAR_LINE = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,7 +39,8 @@ class BarrierRegions:
     labels : (rows, cols) int
         Region label per pixel (pixel ``(row, col)`` centred at ``(x, y) = (col, row)``).
     lines : shapely lines
-        The barriers: the boundaries between the regions.
+        The boundaries between the regions, within :data:`NEAR_LINE` pixels
+        of their pixel edges (not the barriers smoothed for the partition).
     share : float
         A tile with at least this share of its area in each of two regions reaches across.
     grid : int
@@ -58,7 +62,7 @@ class BarrierRegions:
 
     @cached_property
     def segments(self) -> shapely.STRtree:
-        """A tree of the barriers' single segments (tight boxes: few tiles tested that no barrier meets)."""
+        """A tree of the boundaries' single segments (tight boxes: few tiles tested that no boundary is near)."""
         xy, line = shapely.get_coordinates(shapely.get_parts(self.lines), return_index=True)
         joined = np.flatnonzero(line[1:] == line[:-1])
         return shapely.STRtree(shapely.linestrings(np.stack([xy[joined], xy[joined + 1]], axis=1)))
@@ -66,9 +70,10 @@ class BarrierRegions:
     def across(self, polygons) -> np.ndarray:
         """Which outlines hold at least :attr:`share` of their area in each of two regions, ``(n,) bool``.
 
-        Only outlines that meet a barrier line are measured; on those, the
-        ``grid x grid`` points of the bounding box that fall inside the outline
-        take the label of their pixel, and the shares are counts of points.
+        Only outlines within :data:`NEAR_LINE` pixels of a boundary line are
+        measured; on those, the ``grid x grid`` points of the bounding box
+        that fall inside the outline take the label of their pixel, and the
+        shares are counts of points.
 
         Parameters
         ----------
@@ -78,7 +83,7 @@ class BarrierRegions:
         out = np.zeros(len(polys), dtype=bool)
         if len(polys) == 0:
             return out
-        near = np.unique(self.segments.query(polys, predicate="intersects")[0])
+        near = np.unique(self.segments.query(polys, predicate="dwithin", distance=NEAR_LINE)[0])
         if len(near) == 0:
             return out
         box = shapely.bounds(polys[near])
