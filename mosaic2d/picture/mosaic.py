@@ -57,7 +57,8 @@ def image_mosaic(image: np.ndarray, tiles: TileSet, *, tile_size: float | None =
     features, adaptive : float in [0, 1]
         Feature-barrier strength (0 off) and detail-driven size variation (0 off).
     barriers : {"slits", "soft"}
-        Feature barriers cut out of the domain, or barrier samples only
+        Feature barriers cut out of the domain, or barrier samples that the
+        exact check backs by refusing tiles across them
         (:func:`~mosaic2d.picture.domain.image_domain`).
     orient : {"free", "edges"}
         ``edges``: every tile's principal axis follows the picture's
