@@ -25,7 +25,7 @@ from numba import njit
 
 def triangle_set_outlines(triangles: np.ndarray, neighbors: np.ndarray, points: np.ndarray, keys: np.ndarray,
                           count: int) -> np.ndarray:
-    """The union of every set of triangles, ``(count,)`` polygons (empty where a set is).
+    """The union of every set of triangles, ``(count,)`` polygons (an empty one for an empty set).
 
     Parameters
     ----------
@@ -77,14 +77,17 @@ def triangle_set_outlines(triangles: np.ndarray, neighbors: np.ndarray, points: 
 def _assemble(rings: np.ndarray, area: np.ndarray):
     """A polygon from shells (positive area) and holes: each hole goes to the smallest shell around it.
 
-    (A part of the set may lie inside a hole of another part, so the smallest one covering it.)
+    (A part of the set may lie inside a hole of another part, so the smallest one covering it.) ``None``
+    where a hole lies in no shell (the caller then takes the union).
     """
     shells, holes = rings[area > 0], rings[area < 0]  # a ring of no area (a float32 sliver) is dropped
     if len(shells) == 1:
         return shapely.Polygon(shells[0], holes)
     outer = shapely.polygons(shells)
-    owner = [min(np.flatnonzero(shapely.covers(outer, shapely.Polygon(h))), key=lambda k: outer[k].area)
-             for h in holes]
+    around = [np.flatnonzero(shapely.covers(outer, shapely.Polygon(h))) for h in holes]
+    if len(shells) == 0 or any(len(k) == 0 for k in around):
+        return None
+    owner = [min(k, key=lambda j: outer[j].area) for k in around]
     return shapely.MultiPolygon([shapely.Polygon(s, [h for h, o in zip(holes, owner) if o == k])
                                  for k, s in enumerate(shells)])
 
