@@ -259,7 +259,7 @@ class SurfaceDomain:
             b = b[np.abs((b - o) @ nc) < 0.5 * r]
             c2 = (centers[support] - o) @ basis.T
             frame = ChartFrame(o, nc, basis, cKDTree(c2), (centers[support] - o) @ nc)
-            poses = (c2, np.stack([u[support] @ basis.T, v[support] @ basis.T], axis=-1))  # as _chart_frames
+            poses = (c2, _chart_frames(u[support], v[support], basis))
             charts.append(Chart(np.sort(group), support, self._to_chart(frame), frame, (b - o) @ basis.T,
                                 self._region_of(frame, np.sort(group), centers), poses))
         return charts
@@ -482,7 +482,7 @@ class SurfaceDomain:
 
         def to_chart(c, a):
             n, u = self.directions(c, a)
-            return (c - frame.origin) @ frame.basis.T, _chart_frames(n, u, frame.basis)
+            return (c - frame.origin) @ frame.basis.T, _chart_frames(u, np.cross(n, u), frame.basis)
 
         return to_chart
 
@@ -560,9 +560,9 @@ class ChartFrame:
     heights: np.ndarray
 
 
-def _chart_frames(n: np.ndarray, u: np.ndarray, basis: np.ndarray) -> np.ndarray:
-    """Linear maps ``(m, 2, 2)`` from tile frames (normals ``n``, x axes ``u``) to a chart of axes ``basis (2, 3)``."""
-    return np.stack([u @ basis.T, np.cross(n, u) @ basis.T], axis=-1)  # columns: u, v projected
+def _chart_frames(u: np.ndarray, v: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """Linear maps ``(m, 2, 2)`` from tile frames (in-plane axes ``u``, ``v``) to a chart of axes ``basis (2, 3)``."""
+    return np.stack([u @ basis.T, v @ basis.T], axis=-1)  # columns: u, v projected
 
 
 def _unit(x: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from ..io.render import DEFAULT_GROUT, layout_image
 from .colour import colour_layout, tile_index_map
 from .domain import REFERENCE_FEATURES, region_boundaries, segment_regions
 from .flow import principal_axes
+from .straddle import in_two_regions
 
 #: A tile straddles a boundary when a second region holds at least this share of its pixels.
 STRADDLE_SHARE = 0.1
@@ -46,12 +47,7 @@ def straddling_tiles(index: np.ndarray, regions: np.ndarray, n: int, share: floa
         Number of tiles.
     """
     covered = index >= 0
-    tile, region = index[covered].astype(np.int64), regions[covered].astype(np.int64)
-    pairs, counts = np.unique(tile * (int(regions.max()) + 1) + region, return_counts=True)
-    owner = pairs // (int(regions.max()) + 1)
-    total = np.bincount(owner, weights=counts, minlength=n)
-    big = counts >= share * total[owner]
-    return np.flatnonzero(np.bincount(owner[big], minlength=n) >= 2)
+    return np.flatnonzero(in_two_regions(index[covered], regions[covered], n, share))
 
 
 def edge_alignment(layout, regions: np.ndarray, tile_size: float,

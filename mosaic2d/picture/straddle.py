@@ -96,11 +96,20 @@ class BarrierRegions:
         rows, cols = self.labels.shape
         label = self.labels[np.clip(np.rint(y[inside]).astype(np.int64), 0, rows - 1),
                             np.clip(np.rint(x[inside]).astype(np.int64), 0, cols - 1)].astype(np.int64)
-        owner = owner[inside]
-        span = int(self.labels.max()) + 1
-        pairs, counts = np.unique(owner * span + label, return_counts=True)
-        tile = pairs // span
-        total = np.bincount(tile, weights=counts, minlength=len(near))
-        big = counts >= self.share * total[tile]
-        out[near[np.bincount(tile[big], minlength=len(near)) >= 2]] = True
+        out[near[in_two_regions(owner[inside], label, len(near), self.share)]] = True
         return out
+
+
+def in_two_regions(owner: np.ndarray, label: np.ndarray, n: int, share: float) -> np.ndarray:
+    """Which of ``n`` owners have at least ``share`` of their points in each of two regions, ``(n,) bool``.
+
+    ``owner (m,)`` and ``label (m,)`` give each point's owner and region
+    (pixels of a rendered tile, or points sampled inside an outline).
+    """
+    owner, label = np.asarray(owner, dtype=np.int64), np.asarray(label, dtype=np.int64)
+    span = int(label.max(initial=0)) + 1
+    pairs, counts = np.unique(owner * span + label, return_counts=True)
+    tile = pairs // span
+    total = np.bincount(tile, weights=counts, minlength=n)
+    big = counts >= share * total[tile]
+    return np.bincount(tile[big], minlength=n) >= 2
