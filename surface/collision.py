@@ -24,6 +24,8 @@ computed with shapely.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import shapely
 from numba import njit
@@ -109,23 +111,33 @@ def padded_rings(points: np.ndarray, counts: np.ndarray) -> np.ndarray:
 
 
 def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
-    """Pairs ``i < j`` closer than the sum of their reaches (with one of ``among``, if given), sorted, ``(p, 2)``."""
-    tree, r = cKDTree(centers), 2.0 * float(reach.max())
-    if among is None or 2 * among.sum() > len(among):  # most tiles: all pairs at once, then those with one
-        pairs = tree.query_pairs(r, output_type="ndarray").astype(np.int64)
-        pairs = pairs if among is None else pairs[among[pairs].any(axis=1)]
-    else:
-        some = np.flatnonzero(among)
-        near = tree.query_ball_point(centers[some], r) if len(some) else []
-        other = np.concatenate([np.asarray(k, dtype=np.int64) for k in near]) if len(some) else np.empty(0, np.int64)
-        first = np.repeat(some, [len(k) for k in near])
-        key = np.unique(np.minimum(first, other) * len(centers) + np.maximum(first, other))
-        pairs = np.c_[key // len(centers), key % len(centers)]
-        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    if len(pairs) == 0:
+    """Pairs ``i < j`` closer than the sum of their reaches (with one of ``among``, if given), sorted, ``(p, 2)``.
+
+    Every pair is looked up from its tile of larger reach (ties: the lower
+    index), within twice that reach, which holds the sum. So each tile's
+    query is as wide as its own reach needs, not the largest tile's (tile
+    sizes vary several fold on a curved surface), and each pair is found
+    once. With ``among``, the tiles of ``among`` search all tiles, and the
+    others search the tiles of ``among`` alone.
+    """
+    n = len(centers)
+    among = np.ones(n, dtype=bool) if among is None else np.asarray(among, dtype=bool)
+    some, rest = np.flatnonzero(among), np.flatnonzero(~among)
+    first, other = [], []
+    for query, targets in ((some, np.arange(n)), (rest, some)):
+        if len(query) == 0 or len(targets) == 0:
+            continue
+        near = cKDTree(centers[targets]).query_ball_point(centers[query], 2.0 * reach[query])
+        counts = np.fromiter(map(len, near), dtype=np.int64, count=len(near))
+        first.append(np.repeat(query, counts))
+        other.append(targets[np.fromiter(itertools.chain.from_iterable(near), dtype=np.int64, count=int(counts.sum()))])
+    if not first:
         return np.empty((0, 2), dtype=np.int64)
-    d = np.linalg.norm(centers[pairs[:, 0]] - centers[pairs[:, 1]], axis=1)
-    pairs = pairs[d < reach[pairs[:, 0]] + reach[pairs[:, 1]]]
+    a, b = np.concatenate(first), np.concatenate(other)
+    larger = (reach[a] > reach[b]) | ((reach[a] == reach[b]) & (a < b))
+    a, b = a[larger], b[larger]
+    close = np.linalg.norm(centers[a] - centers[b], axis=1) < reach[a] + reach[b]
+    pairs = np.sort(np.c_[a[close], b[close]], axis=1)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from surface.collision import SLAB, collisions
+from surface.collision import SLAB, _candidates, collisions
 
 SQUARE = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
 #: A concave tile: a U (the notch between its arms is 0.4 wide and 0.6 deep).
@@ -111,3 +111,17 @@ def test_pairs_among_some_tiles_are_all_pairs_with_one_of_them():
     among = rng.random(120) < 0.2
     assert len(every) > 10
     assert np.array_equal(collisions(local, centers, normals, u, v, among=among), every[among[every].any(axis=1)])
+
+
+@pytest.mark.parametrize("share", [1.0, 0.3, 0.01])
+def test_candidate_pairs_are_exactly_the_pairs_within_their_summed_reach(share):
+    rng = np.random.default_rng(11)
+    centers = rng.uniform(0, 1, size=(800, 3))
+    reach = 0.005 + 0.08 * rng.random(800) ** 6  # a few tiles many times the size of the others
+    reach[:50] = reach[50]  # ties of reach are found once too
+    among = rng.random(800) < share
+    d = np.linalg.norm(centers[:, None] - centers[None], axis=2)
+    i, j = np.nonzero(np.triu(d < reach[:, None] + reach[None], k=1))
+    expected = np.c_[i, j][among[i] | among[j]]
+    assert len(expected) > 0
+    assert np.array_equal(_candidates(centers, reach, among), expected)
