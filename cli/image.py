@@ -79,10 +79,10 @@ def add_args(p):
                    help="smaller tiles where the picture has detail, 0..1 (0 uniform; default %(default)s)")
     p.add_argument("--colour", choices=COLOUR_STATISTICS, default="mean",
                    help="tile colour from the pixels under it (default %(default)s)")
-    p.add_argument("--barriers", choices=BARRIER_KINDS, default="slits",
-                   help="slits: the strong boundaries are cut out of the picture, no tile crosses one; soft: they "
-                        "stop the tiles' cells and no tile reaches across one by a twentieth of its area, for more "
-                        "coverage and a few crossing tiles (default %(default)s)")
+    p.add_argument("--barriers", choices=BARRIER_KINDS, default="soft",
+                   help="soft: the strong boundaries stop the tiles' cells and no tile reaches across one by a "
+                        "twentieth of its area, for more coverage at about the same straddling; slits: they are cut "
+                        "out of the picture, no tile crosses one (default %(default)s)")
     p.add_argument("--orient", choices=ORIENTATIONS, default="free",
                    help="edges: every tile's long axis follows the picture's orientation field at its centre "
                         "(Liu et al. 2010, section 6.1); free: tiles turn freely (default %(default)s)")

@@ -317,7 +317,7 @@ class ImageDomain(PlaneDomain):
 
 
 def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None = None, features: float = 0.25,
-                 adaptive: float = 0.0, barriers: str = "slits", orient: str = "free", seed: int = 0,
+                 adaptive: float = 0.0, barriers: str = "soft", orient: str = "free", seed: int = 0,
                  name: str = "image") -> ImageDomain:
     """The domain of an image mosaic.
 
@@ -332,10 +332,10 @@ def image_domain(image: np.ndarray, tile_size: float, *, mask: np.ndarray | None
         Barrier strength; 0 turns feature barriers off.
     adaptive : float in [0, 1]
         How much smaller tiles get where the picture has detail; 0 uniform.
-    barriers : {"slits", "soft"}
-        Strong boundaries cut out of the domain (hard), or barrier samples,
-        smoothed at tile scale (:data:`SOFT_SMOOTHING`), with the exact
-        check's refusal of tiles across them (soft).
+    barriers : {"soft", "slits"}
+        Barrier samples, smoothed at tile scale (:data:`SOFT_SMOOTHING`),
+        with the exact check's refusal of tiles across them (soft, the
+        default), or strong boundaries cut out of the domain (hard).
     orient : {"free", "edges"}
         ``edges``: the domain holds every tile at the picture's orientation
         field (:func:`~mosaic2d.picture.flow.edge_field`, seeded by ``seed``).

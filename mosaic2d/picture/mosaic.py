@@ -38,7 +38,7 @@ def tile_size_for(image: np.ndarray, n: int | None, tile_size: float | None, mas
 
 def image_mosaic(image: np.ndarray, tiles: TileSet, *, tile_size: float | None = None, n: int | None = None,
                  mask: np.ndarray | None = None, features: float = 0.25, adaptive: float = 0.0,
-                 barriers: str = "slits", orient: str = "free", colour: str = "mean",
+                 barriers: str = "soft", orient: str = "free", colour: str = "mean",
                  palette: Palette | None = None, diffusion: float = 0.0, seed: int = 0, progress=None,
                  name: str = "image", **params):
     """A mosaic of ``image`` with copies of ``tiles``.
@@ -56,9 +56,10 @@ def image_mosaic(image: np.ndarray, tiles: TileSet, *, tile_size: float | None =
         Fill only these pixels.
     features, adaptive : float in [0, 1]
         Feature-barrier strength (0 off) and detail-driven size variation (0 off).
-    barriers : {"slits", "soft"}
-        Feature barriers cut out of the domain, or barrier samples that the
-        exact check backs by refusing tiles across them
+    barriers : {"soft", "slits"}
+        Barrier samples that the exact check backs by refusing tiles across
+        them (the default: more coverage at about the same straddling, see
+        the README's image table), or feature barriers cut out of the domain
         (:func:`~mosaic2d.picture.domain.image_domain`).
     orient : {"free", "edges"}
         ``edges``: every tile's principal axis follows the picture's

@@ -45,7 +45,7 @@ def disc_shares(layout) -> np.ndarray:
 def mosaics():
     """The disc picture with barriers on and off (same seed, 60 tiles)."""
     img, tiles = disc_image(), load_tileset("convex:20")
-    return img, {f: image_mosaic(img, tiles, n=60, features=f, seed=3) for f in (0.5, 0.0)}
+    return img, {f: image_mosaic(img, tiles, n=60, features=f, barriers="slits", seed=3) for f in (0.5, 0.0)}
 
 
 def test_barriers_keep_tiles_off_the_disc_boundary(mosaics):
@@ -236,7 +236,7 @@ def test_a_turned_stone_turns_its_texture(gravel):
 
 
 def test_feature_barriers_are_sampled_once_along_their_centre_line():
-    domain = image_domain(disc_image(), 15.0, features=0.5)
+    domain = image_domain(disc_image(), 15.0, features=0.5, barriers="slits")
     points = domain.barrier_samples(1.0)
     dist = shapely.distance(domain.features, shapely.points(points))
     on_line = dist < 1e-6

@@ -107,5 +107,8 @@ def test_no_stage_leaves_a_tile_across_a_soft_barrier(tiles):
     index = tile_index_map([t.polygon for t in layout.tiles], img.shape[:2])
     across = straddling_tiles(index, segment_regions(img, 12.0, 0.5), len(layout.tiles), share=2 * ACROSS_SHARE)
     pixels = np.bincount(index[index >= 0], minlength=len(layout.tiles))
-    assert (pixels[across] < 20).all()  # a pixel of a tiny hole-filling tile is more than a tenth of it
+    # pixels and the guard's point grid disagree by a pixel row along the line: a tenth of a small tile
+    assert (pixels[across] < 0.25 * np.median(pixels)).all()
+    domain = image_domain(img, 12.0, features=0.5, barriers="soft")
+    assert not domain.regions.across([shapely.Polygon(t.polygon) for t in layout.tiles]).any()
     assert layout.stats["coverage"]["grow"] > 0.75
