@@ -35,6 +35,7 @@ as the surface's principal-direction mode does.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -43,7 +44,7 @@ from shapely.geometry import box
 
 from ..errors import GeometryError
 from ..plane import PlaneDomain
-from .flow import edge_field, field_at
+from .flow import axis_vectors, edge_field, field_at
 from .straddle import BarrierRegions
 
 #: Mean colour gradient along a shared boundary (CIE76 units per pixel) below which adjacent segments
@@ -235,7 +236,11 @@ class ImageDomain(PlaneDomain):
 
     def fixed_angles(self, centers: np.ndarray) -> np.ndarray:
         """The orientation field's angle at ``centers`` (``orient="edges"``), in ``[0, pi)``."""
-        return field_at(self.axis_field, centers)
+        return field_at(self._axis_vectors, centers)
+
+    @cached_property
+    def _axis_vectors(self) -> np.ndarray:
+        return axis_vectors(self.axis_field)
 
     def held(self, centers: np.ndarray, angles: np.ndarray) -> np.ndarray:
         """The field's angle at ``centers``, turned by a multiple of pi to lie nearest ``angles``.

@@ -72,16 +72,24 @@ def edge_field(image: np.ndarray, tile_size: float, *, n: int = LABELS, w_v: flo
     return orientations(n, AXIS_PERIOD)[labels]
 
 
-def field_at(field: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """The field's axis angle at ``(x, y)`` points, ``(m,)`` in ``[0, pi)``.
+def axis_vectors(field: np.ndarray) -> np.ndarray:
+    """An axis field ``(rows, cols)`` as the vectors ``(cos 2 phi, sin 2 phi)``, ``(2, rows, cols)``.
 
-    Bilinear on ``(cos 2 phi, sin 2 phi)`` (an axis and its reverse are one
-    direction), the nearest pixel beyond the border.
+    An axis and its reverse are one vector, so these interpolate
+    (:func:`field_at`); made once per field, not at every lookup.
+    """
+    return np.stack([np.cos(2 * field), np.sin(2 * field)])
+
+
+def field_at(vectors: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The axis angle at ``(x, y)`` points of a field given as :func:`axis_vectors`, ``(m,)`` in ``[0, pi)``.
+
+    Bilinear on the vectors, the nearest pixel beyond the border.
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     coords = [points[:, 1], points[:, 0]]
-    c = map_coordinates(np.cos(2 * field), coords, order=1, mode="nearest")
-    s = map_coordinates(np.sin(2 * field), coords, order=1, mode="nearest")
+    c = map_coordinates(vectors[0], coords, order=1, mode="nearest")
+    s = map_coordinates(vectors[1], coords, order=1, mode="nearest")
     return np.mod(0.5 * np.arctan2(s, c), np.pi)
 
 

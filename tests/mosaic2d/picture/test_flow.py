@@ -7,7 +7,7 @@ import pytest
 
 from mosaic2d.invariants import validate
 from mosaic2d.picture.domain import segment_regions
-from mosaic2d.picture.flow import axis_cost, edge_field, field_at, principal_axes
+from mosaic2d.picture.flow import axis_cost, axis_vectors, edge_field, field_at, principal_axes
 from mosaic2d.picture.mosaic import image_mosaic
 from mosaic2d.picture.orientation import (
     block_cost,
@@ -46,13 +46,13 @@ def test_the_field_follows_the_edge_and_carries_it_into_flat_regions():
     img = disc_picture()
     field = edge_field(img, 10.0)
     near = ring_points(RADIUS + 3)
-    assert tangent_error(near, field_at(field, near)).mean() < 8
+    assert tangent_error(near, field_at(axis_vectors(field), near)).mean() < 8
     # 2.5 tiles inside the disc the picture is flat: the data term says nothing, the smoothness carries the edge
     inner = ring_points(RADIUS - 25)
     cost = axis_cost(img, 10)
     r, c = np.rint(inner[:, 1]).astype(int), np.rint(inner[:, 0]).astype(int)
     assert np.ptp(cost[:, r, c], axis=0).max() < 0.01 * np.ptp(cost)  # next to no evidence there
-    assert tangent_error(inner, field_at(field, inner)).mean() < 25  # 45 for any field that ignores the disc
+    assert tangent_error(inner, field_at(axis_vectors(field), inner)).mean() < 25  # 45 for any field that ignores the disc
 
 
 def test_axis_labels_are_a_metric_and_the_block_lattice_is_exact_for_them():
@@ -91,7 +91,7 @@ def test_edge_oriented_tiles_hold_the_field_angle_by_their_principal_axis(orient
     rings = [np.asarray(t.polygon) for t in layout.tiles]
     centres = np.array([t.center for t in layout.tiles])
     axis, _ = principal_axes(rings)
-    gap = np.abs(axis - field_at(field, centres)) % np.pi
+    gap = np.abs(axis - field_at(axis_vectors(field), centres)) % np.pi
     assert np.degrees(np.minimum(gap, np.pi - gap)).max() < 0.5
 
 
