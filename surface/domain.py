@@ -32,6 +32,7 @@ after every step keeps the layout valid whatever the chart error.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -244,16 +245,27 @@ class SurfaceDomain:
         tree = cKDTree(centers)
         # a tile's cell is bounded by tiles about one desired size away: two sizes reach all of them
         reach = self.support_reach * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
-        around = tree.query_ball_point(centers, reach)  # every tile's, at once: the groups partition the tiles
+        around = tree.query_ball_point(centers, reach, return_sorted=False)  # each tile's, itself included
+        counts = np.fromiter(map(len, around), dtype=np.int64, count=len(around))
+        neighbour = np.fromiter(itertools.chain.from_iterable(around), dtype=np.int64, count=int(counts.sum()))
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
+        groups, chart_normals = self._groups(centers, normals)
+        chart_of = np.empty(len(centers), dtype=np.int64)
+        chart_of[np.concatenate(groups)] = np.repeat(np.arange(len(groups)), [len(g) for g in groups])
+        # every tile's neighbours, chart after chart (the groups partition the tiles)
+        key = np.repeat(chart_of, counts)
+        by_chart = np.argsort(key, kind="stable")
+        cuts = np.searchsorted(key[by_chart], np.arange(len(groups) + 1))
+        neighbour = neighbour[by_chart]
+        axis = np.where((np.abs(chart_normals @ AXIS_1) < 0.9)[:, None], AXIS_1, AXIS_2)
+        e1 = _unit(np.cross(chart_normals, axis))
+        bases = np.stack([e1, np.cross(chart_normals, e1)], axis=1)  # (charts, 2, 3): chart x and y axes
         charts = []
-        for group, nc in zip(*self._groups(centers, normals)):
+        for g, (group, nc, basis) in enumerate(zip(groups, chart_normals, bases)):
             o = centers[group].mean(axis=0)
-            e1 = _unit(np.cross(nc, AXIS_1 if abs(nc @ AXIS_1) < 0.9 else AXIS_2)[None])[0]
-            basis = np.stack([e1, np.cross(nc, e1)])  # (2, 3): chart x and y axes
-            near = np.unique(np.concatenate([group, *around[group]]))
-            support = near[self._facing(normals[near] @ nc) | np.isin(near, group)]
+            near = np.unique(neighbour[cuts[g]:cuts[g + 1]])
+            support = near[self._facing(normals[near] @ nc) | (chart_of[near] == g)]
             r = float(np.linalg.norm(centers[support] - o, axis=1).max()) + float(reach[group].max())
             b = barrier[barrier_tree.query_ball_point(o, r)] if barrier_tree is not None else np.empty((0, 3))
             b = b[np.abs((b - o) @ nc) < 0.5 * r]
