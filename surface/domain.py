@@ -32,6 +32,7 @@ after every step keeps the layout valid whatever the chart error.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -261,6 +262,8 @@ class SurfaceDomain:
         axis = np.where((np.abs(chart_normals @ AXIS_1) < 0.9)[:, None], AXIS_1, AXIS_2)
         e1 = _unit(np.cross(chart_normals, axis))
         bases = np.stack([e1, np.cross(chart_normals, e1)], axis=1)  # (charts, 2, 3): chart x and y axes
+        # the tile nearest to every face, for the charts whose region is asked for (hole filling): found once
+        face_owner = functools.cache(lambda: cKDTree(centers).query(self.mesh.triangles_center)[1])
         charts = []
         for g, (group, nc, basis) in enumerate(zip(groups, chart_normals, bases)):
             o = centers[group].mean(axis=0)
@@ -273,7 +276,7 @@ class SurfaceDomain:
             frame = ChartFrame(o, nc, basis, cKDTree(c2), (centers[support] - o) @ nc)
             poses = (c2, _chart_frames(u[support], v[support], basis))
             charts.append(Chart(np.sort(group), support, self._to_chart(frame), frame, (b - o) @ basis.T,
-                                self._region_of(frame, np.sort(group), centers), poses))
+                                self._region_of(frame, np.sort(group), face_owner), poses))
         return charts
 
     def from_charts(self, charts, centers2d, angles2d):
@@ -526,12 +529,11 @@ class SurfaceDomain:
         u2 = np.cos(a2)[:, None] * basis[:, 0] + np.sin(a2)[:, None] * basis[:, 1]
         return p, self.angles_of(p, _unit(_lift(u2, n, nc)))
 
-    def _region_of(self, frame: "ChartFrame", tiles, centers):
-        """``() ->`` the chart's part of the surface: faces nearest to its tiles, projected."""
+    def _region_of(self, frame: "ChartFrame", tiles, face_owner):
+        """``() ->`` the chart's part of the surface: faces nearest to its tiles (``face_owner()``), projected."""
 
         def region():
-            _, owner = cKDTree(centers).query(self.mesh.triangles_center)
-            mine = np.isin(owner, tiles) & self._facing(self.mesh.face_normals @ frame.normal)
+            mine = np.isin(face_owner(), tiles) & self._facing(self.mesh.face_normals @ frame.normal)
             tri = (self.mesh.triangles[mine] - frame.origin) @ frame.basis.T
             return shapely.union_all(shapely.make_valid(shapely.polygons(tri)))
 
