@@ -13,6 +13,7 @@ triangle pieces on its side of the chords.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import cv2
@@ -225,7 +226,47 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     return ChordalAxis(points, labels, tri, neighbors, start, end, label, near)
 
 
-@njit(cache=True)
+#: Groups of point sets (charts side by side) triangulated at once, each its own Delaunay, in threads (OpenCV's
+#: insertion and the compiled kernels release the GIL). A fixed count, so that a layout is the same on every machine.
+BATCHES = 2
+
+
+def chordal_axis_of_sets(point_sets: list[np.ndarray], label_sets: list[np.ndarray],
+                         batches: int = BATCHES) -> ChordalAxis:
+    """:func:`chordal_axis` of point sets lying apart (charts side by side), in ``batches`` threads, joined.
+
+    The sets are cut into ``batches`` runs of consecutive sets of about as
+    many points each; each run is triangulated on its own, and the results
+    are joined in set order (the points as :func:`numpy.vstack` of the sets).
+    Only the triangles that would bridge two runs are missing, far outside
+    every set and met only by the samples on a set's hull (the support
+    tiles around a chart's own tiles). One set is triangulated whole.
+    """
+    sizes = np.array([len(p) for p in point_sets])
+    total = int(sizes.sum())
+    cuts = np.searchsorted(np.cumsum(sizes), total * np.arange(1, batches) / batches) + 1  # a run ends at its target
+    cuts = np.unique(np.clip(np.concatenate([[0], cuts, [len(point_sets)]]), 0, len(point_sets)))
+    runs = [(np.vstack(point_sets[a:b]), np.concatenate(label_sets[a:b])) for a, b in zip(cuts[:-1], cuts[1:])]
+    if len(runs) == 1:
+        return chordal_axis(*runs[0])
+    with ThreadPoolExecutor(len(runs)) as pool:
+        axes = list(pool.map(lambda run: chordal_axis(*run), runs))
+    point = _offsets([len(a.points) for a in axes])  # each run's indices into the joined points ...
+    triangle = _offsets([len(a.triangles) for a in axes])  # ... and triangles
+    return ChordalAxis(np.vstack([a.points for a in axes]), np.concatenate([a.labels for a in axes]),
+                       np.vstack([p(a.triangles) for a, p in zip(axes, point)]),
+                       np.vstack([t(a.neighbors) for a, t in zip(axes, triangle)]),
+                       np.vstack([a.start for a in axes]), np.vstack([a.end for a in axes]),
+                       np.concatenate([a.label for a in axes]), np.vstack([p(a.near) for a, p in zip(axes, point)]))
+
+
+def _offsets(counts: list[int]) -> list:
+    """Per block of ``counts`` rows, a function shifting its non-negative indices by the rows before it (-1 stays)."""
+    first = np.cumsum([0] + list(counts))[:-1]
+    return [lambda x, f=int(f): np.where(x >= 0, x + f, x) for f in first]
+
+
+@njit(cache=True, nogil=True)
 def _chords(points, labels, tri):
     """The directed chord segments of :func:`chordal_axis`: ``start, end (K, 2)``, ``label (K,)``, ``near (K, 2)``.
 
@@ -356,7 +397,7 @@ def _subdiv(points):
     return tri[keep], neighbors[keep]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _index_triangles(key, corners, points):
     """Subdiv2D's triangles as point indices, their neighbours and total area; empty where a check fails.
 

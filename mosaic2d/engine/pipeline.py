@@ -26,7 +26,7 @@ from ..invariants import GAP_SEGMENTS, grown_rings
 from . import combinatorics, containment, growth
 from .diversity import ShapeBudget, frequency_stats
 from .matching import ShapeMatcher
-from .partition import BARRIER, chordal_axis, reached
+from .partition import BARRIER, chordal_axis_of_sets, reached
 from .placement import TileState, initial_state, invalid_tiles, tile_count
 
 
@@ -272,12 +272,14 @@ class Engine:
         return state
 
     def partitions(self, state: TileState) -> list[ChartPartition]:
-        """The chordal-axis partition of every chart (Algorithm 2, line 4), all charts in one Delaunay.
+        """The chordal-axis partition of every chart (Algorithm 2, line 4), the charts in two Delaunays.
 
         The charts are laid side by side, far enough apart that no chart's own
         tiles see another chart (a cell is bounded by the support tiles around
-        its tile), and triangulated together: one call instead of one per
-        chart. The plane has a single chart, which keeps its coordinates.
+        its tile), and triangulated together, half of them in each of two
+        threads (:func:`~mosaic2d.engine.partition.chordal_axis_of_sets`):
+        two calls instead of one per chart. The plane has a single chart,
+        which keeps its coordinates.
         """
         spacing = self.params.barrier_spacing * float(np.median(self.ring_spacing)) * self.base_size
         charts = self.domain.charts(state.centers, state.angles, spacing)
@@ -297,7 +299,7 @@ class Engine:
         bases = np.cumsum([0] + [len(p[0].support) for p in parts])
         labels = [np.concatenate([p[5] + base, np.full(len(p[0].barrier), BARRIER)]) for p, base in zip(parts, bases)]
         with self.timer("partition"):
-            axis = chordal_axis(np.vstack([x + d for x, d in zip(points, shifts)]), np.concatenate(labels))
+            axis = chordal_axis_of_sets([x + d for x, d in zip(points, shifts)], labels)
         return [ChartPartition(chart, c2, a2, frames, local, owner, axis, pos, int(base), shift, outline)
                 for (chart, c2, a2, frames, local, owner, pos, outline), base, shift in zip(parts, bases, shifts)]
 

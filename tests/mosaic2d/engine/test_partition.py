@@ -1,7 +1,7 @@
 import numpy as np
 import shapely
 
-from mosaic2d.engine.partition import BARRIER, chordal_axis
+from mosaic2d.engine.partition import BARRIER, chordal_axis, chordal_axis_of_sets
 from mosaic2d.engine.placement import initial_state
 from mosaic2d.geometry import resample_ring, similarity
 from mosaic2d.invariants import overlapping_pairs
@@ -167,3 +167,29 @@ def test_reached_is_within_reach_of_one_of_the_k_nearest_centres():
     assert 0 < expected.sum() < len(points)
     np.testing.assert_array_equal(reached(points, centres, reach, 3), expected)
     np.testing.assert_array_equal(reached(points, centres[:2], reach[:2], 3), (d[:, :2] <= reach[:2]).any(axis=1))
+
+
+def test_sets_triangulated_in_batches_give_each_inner_cell_of_the_whole():
+    rng = np.random.default_rng(3)
+    grid = np.stack(np.meshgrid(np.arange(4.0), np.arange(4.0)), -1).reshape(-1, 2) * 2.0
+    inner = np.flatnonzero((grid > 1).all(axis=1) & (grid < 5).all(axis=1))  # the 4 tiles no set's hull meets
+    ring = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    sets, labels = [], []
+    for k in range(7):  # charts side by side: 16 round tiles each, the inner 4 surrounded by the others
+        centres = grid + rng.uniform(-0.2, 0.2, grid.shape) + [40.0 * k, 0.0]
+        sets.append((centres[:, None] + 0.7 * np.stack([np.cos(ring), np.sin(ring)], -1)).reshape(-1, 2))
+        labels.append(np.repeat(np.arange(16) + 16 * k, 24))
+    whole = chordal_axis(np.vstack(sets), np.concatenate(labels))
+    joined = chordal_axis_of_sets(sets, labels, batches=3)
+    assert np.array_equal(joined.points, whole.points) and np.array_equal(joined.labels, whole.labels)
+    t = np.arange(len(joined.triangles))
+    for k in range(3):  # neighbours are mutual
+        n = joined.neighbors[:, k]
+        assert all(row in joined.neighbors[m] for row, m in zip(t[n >= 0], n[n >= 0]))
+    alone = chordal_axis_of_sets(sets, labels, batches=7)  # a set per batch: no triangle joins two sets
+    of_set = np.repeat(np.arange(7), [len(s) for s in sets])
+    assert (of_set[alone.triangles] == of_set[alone.triangles[:, :1]]).all()
+    assert not (of_set[whole.triangles] == of_set[whole.triangles[:, :1]]).all()
+    own = (inner[None] + 16 * np.arange(7)[:, None]).ravel()
+    for axis in (joined, alone):  # the cells of tiles inside a set are the whole's, exactly
+        assert all(shapely.equals(a, b) for a, b in zip(whole.cells(112)[own], axis.cells(112)[own]))
