@@ -35,6 +35,7 @@ def test_image_end_to_end_then_check(tmp_path, picture, capsys):
     quality = doc["stats"]["image_quality"]
     assert set(quality) >= {"coverage", "straddling", "delta_e"}
     assert all(len(t["color"]) == 3 for t in doc["tiles"])
+    assert doc["params"]["barriers"] == "soft"  # the default
     assert cv2.imread(str(png)).shape[:2] == (140, 180)  # default --scale 2
     assert svg.read_text().count("<title>") == len(doc["tiles"])
     assert main(["check", str(js)]) == 0
