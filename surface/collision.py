@@ -113,32 +113,37 @@ def padded_rings(points: np.ndarray, counts: np.ndarray) -> np.ndarray:
 def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
     """Pairs ``i < j`` closer than the sum of their reaches (with one of ``among``, if given), sorted, ``(p, 2)``.
 
-    Every pair is looked up from its tile of larger reach (ties: the lower
-    index), within twice that reach, which holds the sum. So each tile's
-    query is as wide as its own reach needs, not the largest tile's (tile
-    sizes vary several fold on a curved surface), and each pair is found
-    once. With ``among``, the tiles of ``among`` search all tiles, and the
-    others search the tiles of ``among`` alone.
+    For all tiles (or most), every pair within twice the largest reach at
+    once (the tree's pair search), then those closer than their sum; for a
+    few tiles (the engine's checks after moving some), each of them looks
+    within its own reach plus the largest one, not twice the largest (tile
+    sizes vary several fold on a curved surface), and a pair of two of them
+    is kept from its lower tile.
     """
     n = len(centers)
-    among = np.ones(n, dtype=bool) if among is None else np.asarray(among, dtype=bool)
-    some, rest = np.flatnonzero(among), np.flatnonzero(~among)
-    first, other = [], []
-    for query, targets in ((some, np.arange(n)), (rest, some)):
-        if len(query) == 0 or len(targets) == 0:
-            continue
-        near = cKDTree(centers[targets]).query_ball_point(centers[query], 2.0 * reach[query])
-        counts = np.fromiter(map(len, near), dtype=np.int64, count=len(near))
-        first.append(np.repeat(query, counts))
-        other.append(targets[np.fromiter(itertools.chain.from_iterable(near), dtype=np.int64, count=int(counts.sum()))])
-    if not first:
-        return np.empty((0, 2), dtype=np.int64)
-    a, b = np.concatenate(first), np.concatenate(other)
-    larger = (reach[a] > reach[b]) | ((reach[a] == reach[b]) & (a < b))
-    a, b = a[larger], b[larger]
+    tree = cKDTree(centers)
+    largest = float(reach.max(initial=0.0))
+    if among is None or 2 * among.sum() > n:
+        pairs = tree.query_pairs(2.0 * largest, output_type="ndarray").astype(np.int64).reshape(-1, 2)
+        a, b = (pairs if among is None else pairs[among[pairs].any(axis=1)]).T
+    else:
+        some = np.flatnonzero(among)
+        a, b = _within(tree, centers, some, reach[some] + largest)
+        once = (a != b) & (~among[b] | (a < b))
+        a, b = a[once], b[once]
     close = np.linalg.norm(centers[a] - centers[b], axis=1) < reach[a] + reach[b]
     pairs = np.sort(np.c_[a[close], b[close]], axis=1)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _within(tree: cKDTree, centers: np.ndarray, query: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every ``(q, t)``, ``q`` of ``query``, with tile ``t`` of ``tree`` within ``radius`` of ``q``'s centre."""
+    if len(query) == 0:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
+    near = tree.query_ball_point(centers[query], radius, return_sorted=False)
+    counts = np.fromiter(map(len, near), dtype=np.int64, count=len(near))
+    found = np.fromiter(itertools.chain.from_iterable(near), dtype=np.int64, count=int(counts.sum()))
+    return np.repeat(query, counts), found
 
 
 def _slab_overlap(xyz, counts, centers, normals, u, v, local, half, a, b) -> np.ndarray:
