@@ -128,7 +128,7 @@ def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None
         a, b = (pairs if among is None else pairs[among[pairs].any(axis=1)]).T
     else:
         some = np.flatnonzero(among)
-        a, b = _within(tree, centers, some, reach[some] + largest)
+        a, b = ball_pairs(tree, centers[some], reach[some] + largest, some)
         once = (a != b) & (~among[b] | (a < b))
         a, b = a[once], b[once]
     close = np.linalg.norm(centers[a] - centers[b], axis=1) < reach[a] + reach[b]
@@ -136,14 +136,17 @@ def _candidates(centers: np.ndarray, reach: np.ndarray, among: np.ndarray | None
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
-def _within(tree: cKDTree, centers: np.ndarray, query: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every ``(q, t)``, ``q`` of ``query``, with tile ``t`` of ``tree`` within ``radius`` of ``q``'s centre."""
-    if len(query) == 0:
+def ball_pairs(tree: cKDTree, points: np.ndarray, radius, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every ``(labels[q], t)`` with point ``t`` of ``tree`` within ``radius`` of ``points[q]``, as two flat arrays.
+
+    One ball query for all points, unsorted, flattened without a Python list per point.
+    """
+    if len(points) == 0:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
-    near = tree.query_ball_point(centers[query], radius, return_sorted=False)
+    near = tree.query_ball_point(points, radius, return_sorted=False)
     counts = np.fromiter(map(len, near), dtype=np.int64, count=len(near))
     found = np.fromiter(itertools.chain.from_iterable(near), dtype=np.int64, count=int(counts.sum()))
-    return np.repeat(query, counts), found
+    return np.repeat(labels, counts), found
 
 
 def _slab_overlap(xyz, counts, centers, normals, u, v, local, half, a, b) -> np.ndarray:

@@ -33,7 +33,6 @@ after every step keeps the layout valid whatever the chart error.
 from __future__ import annotations
 
 import functools
-import itertools
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -50,7 +49,7 @@ from mosaic2d.invariants import LayoutCheck, pose_mismatches
 from mosaic2d.layout import PlacedTile
 
 from .barriers import barrier_segments, sample_segments
-from .collision import collisions, padded_rings
+from .collision import ball_pairs, collisions, padded_rings
 from .directions import AXIS_1, AXIS_2, direction_field, field_angles, tangent_frames
 from .memo import PointMemo
 from .mesh import closest_point, interpolate, load_mesh, refined, smooth_normals, vertex_normals
@@ -246,16 +245,14 @@ class SurfaceDomain:
         tree = cKDTree(centers)
         # a tile's cell is bounded by tiles about one desired size away: two sizes reach all of them
         reach = self.support_reach * float(np.sqrt(self.area / max(len(centers), 1))) * self.size_field(centers)
-        around = tree.query_ball_point(centers, reach, return_sorted=False)  # each tile's, itself included
-        counts = np.fromiter(map(len, around), dtype=np.int64, count=len(around))
-        neighbour = np.fromiter(itertools.chain.from_iterable(around), dtype=np.int64, count=int(counts.sum()))
+        tile, neighbour = ball_pairs(tree, centers, reach, np.arange(len(centers)))  # each tile's, itself included
         barrier = self.barrier_samples(spacing)
         barrier_tree = cKDTree(barrier) if len(barrier) else None
         groups, chart_normals = self._groups(centers, normals)
         chart_of = np.empty(len(centers), dtype=np.int64)
         chart_of[np.concatenate(groups)] = np.repeat(np.arange(len(groups)), [len(g) for g in groups])
         # every tile's neighbours, chart after chart (the groups partition the tiles)
-        key = np.repeat(chart_of, counts)
+        key = chart_of[tile]
         by_chart = np.argsort(key, kind="stable")
         cuts = np.searchsorted(key[by_chart], np.arange(len(groups) + 1))
         neighbour = neighbour[by_chart]
