@@ -52,7 +52,8 @@ def test_the_field_follows_the_edge_and_carries_it_into_flat_regions():
     cost = axis_cost(img, 10)
     r, c = np.rint(inner[:, 1]).astype(int), np.rint(inner[:, 0]).astype(int)
     assert np.ptp(cost[:, r, c], axis=0).max() < 0.01 * np.ptp(cost)  # next to no evidence there
-    assert tangent_error(inner, field_at(axis_vectors(field), inner)).mean() < 25  # 45 for any field that ignores the disc
+    # 45 for any field that ignores the disc
+    assert tangent_error(inner, field_at(axis_vectors(field), inner)).mean() < 25
 
 
 def test_axis_labels_are_a_metric_and_the_block_lattice_is_exact_for_them():
