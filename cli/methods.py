@@ -47,7 +47,7 @@ METHODS: dict[str, Method] = {
     "image": Method("mosaic2d.picture.mosaic:image_mosaic", ("image", "tiles"), "Hu et al. 2016 on a picture"),
     "hu2016": Method("mosaic2d.engine.pipeline:pack", ("domain", "tiles"), "Hu et al. 2016 (this engine)",
                      command="pack"),
-    "hu2016-surface": Method("mosaic2d.engine.pipeline:pack", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
+    "hu2016-surface": Method("surface.packing:pack_surface", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
     "fixed-size": Method("mosaic2d.realtiles.fixed_size:pack_real", ("domain", "tiles"), "real fixed-size tiles (this engine)",
                          counted=False),
     "fixed-size-surface": Method("mosaic2d.realtiles.fixed_size:pack_real", ("mesh", "tiles"),

@@ -32,7 +32,7 @@ from surface.colour import (
 )
 from surface.domain import SurfaceDomain
 from surface.export import mosaic_scene, textured_glb, textured_obj
-from surface.mesh import load_mesh, refined
+from surface.mesh import load_mesh
 from surface.render import DEFAULT_VIEW, render_textured
 from surface.sheet import chart_panels
 
@@ -60,11 +60,6 @@ from .common import (
 
 #: Tiles on a mesh when neither --n nor --tile-size is given.
 DEFAULT_TILES = 1000
-#: A mesh with an edge longer than this many mean tile sizes is subdivided to it before packing. Measured on an
-#: open box of 10 triangles, 300 tiles: 54.0% coverage as it is, 77.6% refined to 2 tile sizes, 79.3% to 1, and
-#: 79.7% for the box subdivided to half a tile size.
-REFINE_EDGE = 1.0
-
 
 
 def add_args(p):
@@ -170,9 +165,9 @@ def run(args) -> int:
     warn_without_outputs([*targets.values(), *extra_targets.values()])
     progress = progress_for(args)
     progress.stage("mesh: refinement, curvature, barriers")
-    mesh = refined(mesh, REFINE_EDGE * np.sqrt(mesh.area / n))
     domain = SurfaceDomain(mesh, name=args.mesh, feature_angle=args.feature_angle,
-                           adaptive=not (args.uniform or args.fixed_size), orient=args.orient, symmetry=args.symmetry)
+                           adaptive=not (args.uniform or args.fixed_size), orient=args.orient,
+                           symmetry=args.symmetry).for_tiles(n)
     options = {"stages": args.stages} if args.stages else {}
     if real is not None:
         options["sizing"] = real

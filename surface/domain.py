@@ -33,7 +33,7 @@ after every step keeps the layout valid whatever the chart error.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -55,6 +55,11 @@ from .memo import PointMemo
 from .mesh import closest_point, interpolate, load_mesh, refined, smooth_normals, vertex_normals
 from .sampling import initial_points
 from .sizing import desired_tile_size
+
+#: A mesh with an edge longer than this many mean tile sizes is subdivided to it before packing
+#: (:meth:`SurfaceDomain.for_tiles`). Measured on an open box of 10 triangles, 300 tiles: 54.0% coverage as it is,
+#: 77.6% refined to 2 tile sizes, 79.3% to 1, and 79.7% for the box subdivided to half a tile size.
+REFINE_EDGE = 1.0
 
 
 @dataclass(frozen=True)
@@ -236,6 +241,20 @@ class SurfaceDomain:
         if key not in self._cache:
             self._cache[key] = sample_segments(self.segments, spacing) if len(self.segments) else np.empty((0, 3))
         return self._cache[key]
+
+    def for_tiles(self, n: int) -> SurfaceDomain:
+        """This domain with its mesh subdivided to the tile scale for ``n`` tiles (itself if fine enough already).
+
+        Closest points, normals, charts and the size field are only as fine
+        as the mesh: a coarse mesh (the egg's long slivers, an open box of a
+        few triangles) is split until no edge is longer than
+        :data:`REFINE_EDGE` mean tile sizes (:func:`~surface.mesh.refined`;
+        the surface itself is unchanged). Every way of packing a mesh goes
+        through here, so ``mosaicist surface`` and the comparison suites pack
+        the same domain, and the layout records ``max_edge``.
+        """
+        mesh = refined(self.mesh, REFINE_EDGE * np.sqrt(self.area / max(int(n), 1)))
+        return self if mesh is self.mesh else replace(self, mesh=mesh)
 
     def charts(self, centers, angles, spacing: float) -> list[Chart]:
         """Charts of bounded normal spread covering every tile (Algorithm 2, line 4)."""
