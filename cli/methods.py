@@ -50,7 +50,7 @@ METHODS: dict[str, Method] = {
     "hu2016-surface": Method("surface.packing:pack_surface", ("mesh", "tiles"), "Hu et al. 2016 on a surface"),
     "fixed-size": Method("mosaic2d.realtiles.fixed_size:pack_real", ("domain", "tiles"), "real fixed-size tiles (this engine)",
                          counted=False),
-    "fixed-size-surface": Method("mosaic2d.realtiles.fixed_size:pack_real", ("mesh", "tiles"),
+    "fixed-size-surface": Method("surface.packing:pack_real_surface", ("mesh", "tiles"),
                                  "real fixed-size tiles on a surface", counted=False),
     "sparrow": Method("baselines.sparrow:sparrow_fixed_size", ("domain", "tiles"),
                       "sparrow (Gardeyn et al. 2025) on our real tiles, in a strip", counted=False),
