@@ -153,8 +153,8 @@ BLOCKS: dict[str, Block] = {
     "classic": Block("classic", ("run", "size", "tiles", "coverage", "energy", "layers", "paper", "source", "ours",
                                  "measure")),
     "surface-timing": Block("surface-timing", ("run", "coverage", "seconds", *_STAGE_SECONDS),
-                            note="the engine alone (no picture, GLB or mesh refinement), a process per job after a "
-                                 "warm-up; seconds per engine stage"),
+                            note="the engine alone, on the mesh refined as the command refines it (no picture or GLB), "
+                                 "a process per job after a warm-up; seconds per engine stage"),
     "image-timing": Block("image-timing", ("run", "coverage", "seconds", *_STAGE_SECONDS),
                           note="the method call alone, a process after a warm-up; seconds per engine stage"),
     "surface": Block("surface", ("run", "paper", "source", "ours", *_STAGES, "grow", "tiles", "size_share", "seconds"),
