@@ -41,3 +41,28 @@ def test_ctrl_c_stops_a_100000_tile_run_within_2_s(tmp_path):
     assert proc.returncode in (130, -signal.SIGTERM)
     assert "mosaicist: interrupted" in proc.stderr.read().decode()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_command_that_ignores_sigterm_is_killed_a_grace_later():
+    """After Ctrl-C, the watcher's SIGTERM is ignored and the command sleeps on: SIGKILL ends it, within 2 graces."""
+    script = ("import signal, time\n"
+              "from cli.interrupt import watched\n"
+              "with watched(grace=0.5):\n"
+              "    signal.signal(signal.SIGTERM, signal.SIG_IGN)\n"
+              "    signal.signal(signal.SIGINT, lambda *_: None)  # Ctrl-C raises nothing: the command hangs\n"
+              "    print('ready', flush=True)\n"
+              "    time.sleep(60)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    try:
+        assert _line(proc.stdout, 60) == "ready\n"
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+        stopped = time.monotonic() - t0
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert 0.9 < stopped < 3.0
+    assert "mosaicist: interrupted" in proc.stderr.read().decode()
