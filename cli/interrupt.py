@@ -56,7 +56,12 @@ GRACE_SECONDS = 1.0
 
 @contextlib.contextmanager
 def watched(grace: float = GRACE_SECONDS):
-    """Run the body with a watcher that ends the process ``grace`` s after an unanswered Ctrl-C."""
+    """Run the body with a watcher that ends the process ``grace`` s after an unanswered Ctrl-C.
+
+    After a Ctrl-C the pipe stays open until the process is gone, so the
+    watcher also ends a process whose shutdown hangs (a thread or an exit
+    handler still in compiled code).
+    """
     read, write = os.pipe()
     os.set_blocking(write, False)
     watcher = subprocess.Popen([sys.executable, "-S", "-c", _WATCHER, str(read), str(os.getpid()), str(grace)],
@@ -64,9 +69,14 @@ def watched(grace: float = GRACE_SECONDS):
                                start_new_session=True)
     os.close(read)
     previous = signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+    interrupted = False
     try:
         yield
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         signal.set_wakeup_fd(previous)
-        os.close(write)
-        watcher.wait()
+        if not interrupted:  # after a Ctrl-C the pipe stays open until the process is gone
+            os.close(write)
+            watcher.wait()

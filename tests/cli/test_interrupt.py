@@ -66,3 +66,26 @@ def test_a_command_that_ignores_sigterm_is_killed_a_grace_later():
     assert proc.returncode == -signal.SIGKILL
     assert 0.9 < stopped < 3.0
     assert "mosaicist: interrupted" in proc.stderr.read().decode()
+
+
+def test_a_shutdown_that_hangs_after_ctrl_c_is_ended_too():
+    """Ctrl-C is answered (KeyboardInterrupt), but the exit then hangs in a thread: the watcher ends the process."""
+    script = ("import threading, time\n"
+              "from cli.interrupt import watched\n"
+              "threading.Thread(target=time.sleep, args=(60,)).start()  # joined at exit: a hanging shutdown\n"
+              "with watched(grace=0.5):\n"
+              "    print('ready', flush=True)\n"
+              "    time.sleep(60)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    try:
+        assert _line(proc.stdout, 60) == "ready\n"
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+        stopped = time.monotonic() - t0
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == -signal.SIGTERM
+    assert stopped < 3.0
