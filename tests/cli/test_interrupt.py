@@ -20,13 +20,20 @@ def _line(stream, timeout: float) -> str:
     return stream.readline().decode()
 
 
+#: A job started in the background of a shell inherits SIGINT ignored, and so would the commands these tests
+#: start (a test run in the background then fails): this prefix gives a command Ctrl-C's default action, as at a
+#: terminal, before it runs (an exec, so no Python code runs in a forked child of this threaded process).
+_AT_A_TERMINAL = [sys.executable, "-c", "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                  "os.execv(sys.argv[1], sys.argv[1:])"]
+
+
 def _ctrl_c(argv: list[str], ready, stream: str = "stderr") -> tuple[int, float, str]:
     """Start ``argv``, hand the first line of its ``stream`` to ``ready`` (which checks it, then waits), Ctrl-C it.
 
     Returns its exit code, the seconds from the Ctrl-C to its end (it is
     killed after 30), and the rest of its stderr.
     """
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    proc = subprocess.Popen([*_AT_A_TERMINAL, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
     try:
         ready(_line(getattr(proc, stream), 120))
