@@ -100,3 +100,22 @@ def test_atlas_covers_the_mesh_once():
     assert atlas.uv.min() >= 0 and atlas.uv.max() <= 1
     uv = np.pad(atlas.corner_uv, ((0, 0), (0, 0), (0, 1)))
     assert (np.cross(uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0])[:, 2] != 0).all()
+
+
+def test_texels_on_an_island_edge_under_a_tile_show_no_grout():
+    """30 large tiles on a coarse ball (each spans ~35 degrees): every tile's centre shows its colour exactly.
+
+    With ``chart_angle=30`` a tile's centre falls one texel from an atlas island's edge, where the island's and
+    the tile's rasterisations differ by a subsample; that subsample took the grout (3 levels off at the centre).
+    """
+    mesh = trimesh.creation.icosphere(2)
+    layout = pack(SurfaceDomain(mesh, chart_angle=30.0), load_tileset("convex"), n=30, seed=0, stages="relax",
+                  iterations=1)
+    rings, normals = [t.polygon for t in layout.tiles], np.array([t.normal for t in layout.tiles])
+    colours = np.tile(np.array([[255, 0, 0]], np.uint8), (len(rings), 1))
+    atlas = uv_atlas(mesh, resolution=256)
+    texture = bake(atlas, rings, normals, colours, size=256, grout=(60, 60, 60))
+    scene = trimesh.load(io.BytesIO(textured_glb(atlas, texture)), file_type="glb", process=False)
+    (model,) = scene.geometry.values()
+    found = texture_at(model, np.array([t.center for t in layout.tiles]))
+    assert (found == [255, 0, 0]).all(), found[(found != [255, 0, 0]).any(axis=1)]
