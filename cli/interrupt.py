@@ -6,8 +6,9 @@ delay by minutes. :func:`watched` therefore also hands every signal to a
 small watcher process through :func:`signal.set_wakeup_fd` (the byte is
 written by the C-level handler, without waiting for the interpreter); if the
 command has not ended ``grace`` seconds after a SIGINT, the watcher says so
-and terminates it (SIGTERM, then SIGKILL a grace later if that did not end it). Outputs are written only after the computation, each
-atomically, so an interrupted run leaves no file.
+and terminates it (SIGTERM, then SIGKILL a grace later if that did not end
+it). Outputs are written only after the computation, each atomically, so an
+interrupted run leaves no file.
 """
 
 from __future__ import annotations

@@ -11,10 +11,13 @@ import time
 from pathlib import Path
 
 import pytest
+import trimesh
 
 from cli.comparison.execute import Job, execute
 from cli.comparison.store import Store, code_fingerprint, code_version, job_key
 from cli.comparison.suite import load_suite
+from mosaic2d.realtiles.fixed_size import real_tiles
+from mosaic2d.tilesets import load_tileset
 
 from .conftest import compare, results
 
@@ -159,15 +162,12 @@ def test_a_failing_method_is_a_result_not_an_exception():
     assert result["status"] == "failed" and result["layout"] is None and result["error"].startswith("InputError")
 
 
-
 @pytest.mark.parametrize("method, n, params", [
     ("hu2016-surface", 48, {"stages": "relax", "iterations": 1}),
     ("fixed-size-surface", None, {"tile_size": 0.5, "stages": "relax", "iterations": 1}),
 ])
 def test_a_suite_s_surface_run_refines_a_coarse_mesh_as_mosaicist_surface_does(tmp_path, method, n, params):
     """An open box of 10 triangles (area 12, edges of 2 units), tiles about 0.5 across: subdivided to the tile scale."""
-    import trimesh
-
     box = trimesh.creation.box(extents=(2, 2, 1))
     box = trimesh.Trimesh(box.vertices, box.faces[box.face_normals[:, 2] < 0.5], process=False)
     mesh = tmp_path / "box.obj"
@@ -175,8 +175,5 @@ def test_a_suite_s_surface_run_refines_a_coarse_mesh_as_mosaicist_surface_does(t
     result = execute(Job("k", {"method": method, "inputs": {"mesh": str(mesh), "tiles": "convex"}, "n": n,
                                "params": params, "seed": 1}))
     assert result["status"] == "ok", result["error"]
-    from mosaic2d.realtiles.fixed_size import real_tiles
-    from mosaic2d.tilesets import load_tileset
-
     count = n or real_tiles(load_tileset("convex"), params["tile_size"]).count(12.0)  # the command's count
     assert json.loads(result["layout"])["domain"]["max_edge"] == pytest.approx((12.0 / count) ** 0.5)
