@@ -229,7 +229,8 @@ def bake(atlas: Atlas, tiles, normals, colours, *, size: int = 2048, grout=GROUT
     # rasterised from polygons that meet at the island's edge to within rounding) take that tile: else a texel
     # the island's edge crosses blends in grout that is not there
     edge = (inside > 0) & (cv2.erode(inside, np.ones((3, 3), np.uint8)) == 0) & (label < 0)
-    label = np.where(edge, ndimage.maximum_filter(label, size=3), label)
+    grown = cv2.dilate(label.astype(np.float32), np.ones((3, 3), np.uint8))  # 3 x 3 maximum; labels exact in float32
+    label = np.where(edge, grown.astype(np.int32), label)
     lut = np.vstack([colours, np.asarray(grout, dtype=np.uint8).reshape(1, 3)])  # label -1: grout
     image = np.stack([cv2.resize(lut[label, c], (size, size), interpolation=cv2.INTER_AREA) for c in range(3)],
                      axis=2)
