@@ -82,6 +82,14 @@ def unit_float(text: str) -> float:
     return value
 
 
+def acute_angle(text: str) -> float:
+    """An angle in degrees strictly between 0 and 90."""
+    value = _finite_float(text)
+    if not 0 < value < 90:
+        raise argparse.ArgumentTypeError(f"must be between 0 and 90 degrees, got {text}")
+    return value
+
+
 def share(text: str) -> float:
     value = unit_float(text)
     if value == 0:

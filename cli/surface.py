@@ -39,6 +39,7 @@ from surface.sheet import chart_panels
 from . import real_tiles
 from .common import (
     TILES_HELP,
+    acute_angle,
     add_diversity_args,
     add_gap_arg,
     add_run_args,
@@ -74,6 +75,10 @@ def add_args(p):
                         "largest, with a warning when there are several)")
     p.add_argument("--feature-angle", type=positive_float, default=60.0,
                    help="dihedral angle (degrees) above which an edge is a sharp feature barrier (default %(default)s)")
+    p.add_argument("--chart-angle", type=acute_angle, default=SurfaceDomain.chart_angle,
+                   help="largest angle (degrees) between a tile's normal and the plane of the chart it is optimised "
+                        "in: smaller charts cover a little more and take longer (20 against 30: about +0.4 points of "
+                        "coverage and +60%% time on the bunny; default %(default)s)")
     p.add_argument("--uniform", action="store_true", help="same desired size everywhere (no curvature sizing)")
     p.add_argument("--orient", choices=("free", "principal"), default="free",
                    help="principal: every tile's rotation follows the smoothed principal-curvature direction "
@@ -167,7 +172,7 @@ def run(args) -> int:
     progress.stage("mesh: refinement, curvature, barriers")
     domain = SurfaceDomain(mesh, name=args.mesh, feature_angle=args.feature_angle,
                            adaptive=not (args.uniform or args.fixed_size), orient=args.orient,
-                           symmetry=args.symmetry).for_tiles(n)
+                           symmetry=args.symmetry, chart_angle=args.chart_angle).for_tiles(n)
     options = {"stages": args.stages} if args.stages else {}
     if real is not None:
         options["sizing"] = real

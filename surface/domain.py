@@ -142,6 +142,14 @@ class SurfaceDomain:
         Desired tile size from curvature (section 7: DTS); uniform when False.
     chart_angle : float
         Largest angle in degrees between a tile's normal and its chart's normal.
+        Smaller charts foreshorten less (a tile's projection changes with
+        ``cos`` of its tilt as it moves, so the exact 3D check undoes fewer
+        steps) but are more, each with its ring of support tiles: measured,
+        seed 1, coverage at 40 / 30 / 20 degrees: bunny with 2,000 stones
+        83.74 / 84.47 / 84.88%, double torus 85.65 / 85.99 / 86.47%, bunny
+        with 4,753 convex 86.31 / 86.61 / 87.02%, egg 80.85 / 80.68 / 80.68%;
+        seconds on the bunny with 2,000 stones +7.5% at 30 and +74% at 20
+        against 40. Hence 30.
     chart_tiles : int
         Typical number of tiles optimised in one chart (``n / chart_tiles`` seeds).
     support_reach : float
@@ -160,7 +168,7 @@ class SurfaceDomain:
     name: str = "mesh"
     feature_angle: float = 60.0
     adaptive: bool = True
-    chart_angle: float = 40.0
+    chart_angle: float = 30.0
     chart_tiles: int = 96
     support_reach: float = 2.0
     orient: str = "free"
@@ -180,6 +188,8 @@ class SurfaceDomain:
         # scale so that n tiles placed with density ~ dts^-2 cover the area: size = dts * sqrt(Z / area)
         z = float(np.sum(mesh.area_faces * (dts[mesh.faces] ** -2.0).mean(axis=1)))
         self.vertex_size = dts * np.sqrt(z / self.area)
+        if not 0.0 < self.chart_angle < 90.0:
+            raise ValueError(f"chart_angle must be between 0 and 90 degrees, got {self.chart_angle!r}")
         if self.orient not in ("free", "principal"):
             raise ValueError(f"orient must be 'free' or 'principal', got {self.orient!r}")
         self.fixes_angles = self.orient == "principal"
@@ -431,8 +441,12 @@ class SurfaceDomain:
         if max_edge is not None and (isinstance(max_edge, bool) or not isinstance(max_edge, (int, float))
                                      or not max_edge > 0):
             raise InputError("field 'max_edge' must be a positive number", source)
+        chart = doc.get("chart_angle", cls.chart_angle)
+        if isinstance(chart, bool) or not isinstance(chart, (int, float)) or not 0 < chart < 90:
+            raise InputError("field 'chart_angle' must be a number of degrees between 0 and 90", source)
         domain = load_surface(path, part=part, max_edge=max_edge, feature_angle=float(angle),
-                              adaptive=bool(doc.get("adaptive", True)), orient=orient, symmetry=int(symmetry))
+                              adaptive=bool(doc.get("adaptive", True)), orient=orient, symmetry=int(symmetry),
+                              chart_angle=float(chart))
         domain.name = mesh
         return domain
 
@@ -440,7 +454,8 @@ class SurfaceDomain:
         """The ``domain`` entry of a layout file."""
         loading = {k: self.mesh.metadata[k] for k in ("part", "max_edge") if k in self.mesh.metadata}
         return {"kind": "surface", "mesh": self.name, "area": self.area, "feature_angle": self.feature_angle,
-                "adaptive": self.adaptive, "orient": self.orient, "symmetry": self.symmetry, **loading}
+                "adaptive": self.adaptive, "orient": self.orient, "symmetry": self.symmetry,
+                "chart_angle": self.chart_angle, **loading}
 
     # -- internals -------------------------------------------------------------
     def _facing(self, cosine: np.ndarray) -> np.ndarray:

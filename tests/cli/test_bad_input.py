@@ -168,6 +168,8 @@ CASES = {
     "surface-n-exhausts-memory": (["surface", "{cube}", "--n", "10000000", "--json", "{t}/o.json"],
                                   "--n: 10000000 tiles would need about"),
     "surface-n-negative": (["surface", "{cube}", "--n", "-1"], "argument --n: must be > 0, got -1"),
+    "surface-chart-angle-90": (["surface", "{cube}", "--chart-angle", "90", "--json", "{t}/o.json"],
+                               "argument --chart-angle: must be between 0 and 90 degrees, got 90"),
     "surface-feature-angle-180": (["surface", "{cube}", "--feature-angle", "180", "--json", "{t}/o.json"],
                                   "--feature-angle: must be below 180 degrees"),
     "surface-tiles-is-a-folder": (["surface", "{cube}", "--tiles", "stones:{folder}", "--json", "{t}/o.json"],

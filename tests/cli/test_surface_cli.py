@@ -58,6 +58,18 @@ def test_outputs_exist_and_pass_the_check(run, capsys):
     assert "OK" in capsys.readouterr().out
 
 
+def test_the_chart_angle_is_recorded_and_read_back(tmp_path):
+    """``--chart-angle`` reaches the domain (charts within it of their tiles), the layout file and its reader."""
+    from surface.domain import SurfaceDomain
+
+    mesh = _obj(tmp_path / "ball.obj", trimesh.creation.icosphere(2))
+    code, _ = _main([str(mesh), *FAST, "--chart-angle", "25", "--json", str(tmp_path / "x.json")])
+    assert code == 0
+    doc = json.loads((tmp_path / "x.json").read_text())
+    assert doc["domain"]["chart_angle"] == 25.0
+    assert SurfaceDomain.from_json(doc["domain"], str(tmp_path / "x.json")).chart_angle == 25.0
+
+
 def test_check_finds_a_tile_moved_off_the_surface(run, tmp_path, capsys):
     folder, _, _ = run
     doc = json.loads((folder / "x.json").read_text())

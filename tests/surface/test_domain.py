@@ -211,16 +211,18 @@ def test_moved_centres_lie_on_the_surface_with_its_normal(name):
     centers, angles, charts = _charts(domain)
     rng = np.random.default_rng(1)
     step = 0.2 * np.sqrt(domain.area / len(centers))
-    c2, a2 = [], []
+    c2, a2, moves = [], [], []
     for chart in charts:
         c, frames = chart.to_chart(centers[chart.tiles], angles[chart.tiles])
-        c2.append(c + rng.uniform(-step, step, c.shape))
+        moves.append(rng.uniform(-step, step, c.shape))
+        c2.append(c + moves[-1])
         a2.append(np.arctan2(frames[:, 1, 0], frames[:, 0, 0]) + rng.uniform(-0.5, 0.5, len(c)))
-    for chart, c, a, (p, angle) in zip(charts, c2, a2, domain.from_charts(charts, c2, a2)):
+    for chart, c, a, d, (p, angle) in zip(charts, c2, a2, moves, domain.from_charts(charts, c2, a2)):
         f = chart.frame
         assert surface_distance(domain.mesh, p).max() < 1e-9 * step  # on the surface
         np.testing.assert_allclose((p - f.origin) @ f.basis.T, c, atol=1e-6 * step)  # where the chart put it
-        assert np.linalg.norm(p - centers[chart.tiles], axis=1).max() > 0.5 * step  # really moved
+        # really moved: at least as far as in the chart (the projection does not lengthen a displacement)
+        assert np.all(np.linalg.norm(p - centers[chart.tiles], axis=1) >= (1 - 1e-6) * np.linalg.norm(d, axis=1))
         n, u = domain.directions(p, angle)
         assert np.all(np.einsum("ij,ij->i", n, true_normal(name, p)) > np.cos(np.radians(5)))
         np.testing.assert_allclose(np.einsum("ij,ij->i", n, u), 0, atol=1e-9)  # direction in the new tangent plane
