@@ -25,9 +25,6 @@ import shapely
 ACROSS_SHARE = 0.05
 #: Points per side of the grid over a tile's bounding box at which its regions are looked up.
 SHARE_GRID = 10
-#: Tiles within this many pixels of a barrier line are measured (the lines are the regions' pixel edges
-#: simplified by less: :data:`mosaic2d.picture.domain.BOUNDARY_TOLERANCE`).
-NEAR_LINE = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,8 +36,9 @@ class BarrierRegions:
     labels : (rows, cols) int
         Region label per pixel (pixel ``(row, col)`` centred at ``(x, y) = (col, row)``).
     lines : shapely lines
-        The boundaries between the regions, within :data:`NEAR_LINE` pixels
-        of their pixel edges (not the barriers smoothed for the partition).
+        The boundaries between the regions, near their pixel edges (not
+        the barriers smoothed for the partition): the start positions keep
+        off them (:meth:`~mosaic2d.picture.domain.ImageDomain.initial_positions`).
     share : float
         A tile with at least this share of its area in each of two regions reaches across.
     grid : int
@@ -61,19 +59,41 @@ class BarrierRegions:
     grid: int = SHARE_GRID
 
     @cached_property
-    def segments(self) -> shapely.STRtree:
-        """A tree of the boundaries' single segments (tight boxes: few tiles tested that no boundary is near)."""
-        xy, line = shapely.get_coordinates(shapely.get_parts(self.lines), return_index=True)
-        joined = np.flatnonzero(line[1:] == line[:-1])
-        return shapely.STRtree(shapely.linestrings(np.stack([xy[joined], xy[joined + 1]], axis=1)))
+    def changes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Summed-area tables of the label changes between column and between row neighbours.
+
+        Shapes ``(rows + 1, cols)`` and ``(rows, cols + 1)``: entry ``[r, c]``
+        counts the changes above row ``r`` and left of column ``c``, so the
+        changes inside any pixel rectangle are four lookups
+        (:meth:`in_one_region`).
+        """
+        labels = self.labels
+        return _summed_area(labels[:, 1:] != labels[:, :-1]), _summed_area(labels[1:, :] != labels[:-1, :])
+
+    def in_one_region(self, bounds: np.ndarray) -> np.ndarray:
+        """Whether every pixel a box's points round to has one label, ``(n,) bool`` for ``bounds (n, 4)``.
+
+        A tile whose box is in one region has all its sample points there,
+        so it is not across (exactly, and without a tree query): the box's
+        corners round to the pixel rectangle, inside which no two row or
+        column neighbours differ.
+        """
+        rows, cols = self.labels.shape
+        c0, c1 = (np.clip(np.rint(bounds[:, k]), 0, cols - 1).astype(np.int64) for k in (0, 2))
+        r0, r1 = (np.clip(np.rint(bounds[:, k]), 0, rows - 1).astype(np.int64) for k in (1, 3))
+        across_cols, across_rows = self.changes
+        beside = (across_cols[r1 + 1, c1] - across_cols[r0, c1] - across_cols[r1 + 1, c0] + across_cols[r0, c0])
+        above = (across_rows[r1, c1 + 1] - across_rows[r0, c1 + 1] - across_rows[r1, c0] + across_rows[r0, c0])
+        return (beside == 0) & (above == 0)
 
     def across(self, polygons) -> np.ndarray:
         """Which outlines hold at least :attr:`share` of their area in each of two regions, ``(n,) bool``.
 
-        Only outlines within :data:`NEAR_LINE` pixels of a boundary line are
-        measured; on those, the ``grid x grid`` points of the bounding box
-        that fall inside the outline take the label of their pixel, and the
-        shares are counts of points.
+        Only outlines whose boxes are not in one region are measured
+        (:meth:`in_one_region`, four lookups a tile); on those (prepared in
+        place, for the point lookups), the ``grid x grid`` points of the
+        bounding box that fall inside the outline take the label of their
+        pixel, and the shares are counts of points.
 
         Parameters
         ----------
@@ -83,10 +103,12 @@ class BarrierRegions:
         out = np.zeros(len(polys), dtype=bool)
         if len(polys) == 0:
             return out
-        near = np.unique(self.segments.query(polys, predicate="dwithin", distance=NEAR_LINE)[0])
+        box = shapely.bounds(polys)
+        near = np.flatnonzero(~self.in_one_region(box))
         if len(near) == 0:
             return out
-        box = shapely.bounds(polys[near])
+        shapely.prepare(polys[near])
+        box = box[near]
         t = (np.arange(self.grid) + 0.5) / self.grid
         x = box[:, 0, None, None] + (box[:, 2] - box[:, 0])[:, None, None] * t[None, None, :]
         y = box[:, 1, None, None] + (box[:, 3] - box[:, 1])[:, None, None] * t[None, :, None]
@@ -113,3 +135,10 @@ def in_two_regions(owner: np.ndarray, label: np.ndarray, n: int, share: float) -
     total = np.bincount(tile, weights=counts, minlength=n)
     big = counts >= share * total[tile]
     return np.bincount(tile[big], minlength=n) >= 2
+
+
+def _summed_area(mask: np.ndarray) -> np.ndarray:
+    """Summed-area table of ``mask (h, w)``, ``(h + 1, w + 1) int64`` with a zero first row and column."""
+    table = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=np.int64)
+    np.cumsum(np.cumsum(mask, axis=0, dtype=np.int64), axis=1, out=table[1:, 1:])
+    return table

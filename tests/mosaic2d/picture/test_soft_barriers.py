@@ -73,6 +73,21 @@ def test_a_tile_is_across_once_a_share_of_it_lies_beyond_the_barrier(left, acros
     assert halves().across([shapely.box(left, 20.0, left + 10.0, 30.0)]).tolist() == [across]
 
 
+def test_a_box_is_in_one_region_exactly_when_the_pixels_it_rounds_to_share_a_label():
+    # three regions of a 60 x 80 picture (a disc in two half-planes); boxes of every size, some past the edges
+    y, x = np.mgrid[0:60, 0:80]
+    labels = np.where(x < 37, 0, 1) + 2 * ((x - 50) ** 2 + (y - 25) ** 2 < 12 ** 2)
+    regions = BarrierRegions(labels, shapely.LineString())
+    rng = np.random.default_rng(3)
+    lo = rng.uniform([-3, -3], [80, 60], (400, 2))
+    box = np.c_[lo, lo + rng.uniform(0.2, 15, (400, 2))]
+    c0, c1 = (np.clip(np.rint(box[:, k]), 0, 79).astype(int) for k in (0, 2))
+    r0, r1 = (np.clip(np.rint(box[:, k]), 0, 59).astype(int) for k in (1, 3))
+    brute = [len(np.unique(labels[a:b + 1, c:d + 1])) == 1 for a, b, c, d in zip(r0, r1, c0, c1)]
+    assert regions.in_one_region(box).tolist() == brute
+    assert 50 < sum(brute) < 350  # both answers occur
+
+
 def test_only_tiles_that_meet_a_barrier_are_measured_and_empty_input_is_fine():
     regions = halves()
     assert regions.across([]).shape == (0,)
