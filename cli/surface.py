@@ -77,8 +77,8 @@ def add_args(p):
                    help="dihedral angle (degrees) above which an edge is a sharp feature barrier (default %(default)s)")
     p.add_argument("--chart-angle", type=acute_angle, default=SurfaceDomain.chart_angle,
                    help="largest angle (degrees) between a tile's normal and the plane of the chart it is optimised "
-                        "in: smaller charts cover a little more and take longer (20 against 30: about +0.4 points of "
-                        "coverage and +60%% time on the bunny; default %(default)s)")
+                        "in: smaller charts cover a little more and take longer (20 against 30: about +0.5 points of "
+                        "coverage and +37%% time on the bunny; default %(default)s)")
     p.add_argument("--uniform", action="store_true", help="same desired size everywhere (no curvature sizing)")
     p.add_argument("--orient", choices=("free", "principal"), default="free",
                    help="principal: every tile's rotation follows the smoothed principal-curvature direction "

@@ -147,9 +147,12 @@ class SurfaceDomain:
         steps) but are more, each with its ring of support tiles: measured,
         seed 1, coverage at 40 / 30 / 20 degrees: bunny with 2,000 stones
         83.74 / 84.47 / 84.88%, double torus 85.65 / 85.99 / 86.47%, bunny
-        with 4,753 convex 86.31 / 86.61 / 87.02%, egg 80.85 / 80.68 / 80.68%;
-        seconds on the bunny with 2,000 stones +7.5% at 30 and +74% at 20
-        against 40. Hence 30.
+        with 4,753 convex 86.31 / 86.61 / 87.02%, egg 80.85 / 80.68 / 80.68%.
+        ``mosaicist surface`` on the bunny with 2,000 stones, two angles side
+        by side in one run (``--chart-angle``): 257 s at 40 against 266 s at
+        30 (+4%), 228 s at 30 against 313 s at 20 (+37%); undone steps
+        131,470 / 104,135 / 97,860 (the layout's ``stats.reverted_moves``).
+        Hence 30.
     chart_tiles : int
         Typical number of tiles optimised in one chart (``n / chart_tiles`` seeds).
     support_reach : float
