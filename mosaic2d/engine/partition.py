@@ -166,37 +166,6 @@ def _grow_regions(tri, neighbors, lab, points, limit, count):
     return np.sort(out[:size])
 
 
-def reached(points: np.ndarray, centres: np.ndarray, reach: np.ndarray, k: int) -> np.ndarray:
-    """Which ``points (n, 2)`` lie within ``reach`` of one of their ``k`` nearest ``centres (m, 2)``, ``(n,) bool``."""
-    return _reached(np.ascontiguousarray(points, dtype=np.float64), np.ascontiguousarray(centres, dtype=np.float64),
-                    np.ascontiguousarray(reach, dtype=np.float64), min(k, len(centres)))
-
-
-@njit(cache=True)
-def _reached(points, centres, reach, k):
-    out = np.zeros(len(points), dtype=np.bool_)
-    best = np.empty(k)
-    index = np.empty(k, dtype=np.int64)
-    for i in range(len(points)):
-        found = 0  # the k nearest so far, by increasing distance
-        for j in range(len(centres)):
-            dx, dy = points[i, 0] - centres[j, 0], points[i, 1] - centres[j, 1]
-            d = np.sqrt(dx * dx + dy * dy)
-            if found == k and d >= best[k - 1]:
-                continue
-            at = found if found < k else k - 1
-            while at > 0 and best[at - 1] > d:
-                best[at], index[at] = best[at - 1], index[at - 1]
-                at -= 1
-            best[at], index[at] = d, j
-            found = min(found + 1, k)
-        for q in range(found):
-            if best[q] <= reach[index[q]]:
-                out[i] = True
-                break
-    return out
-
-
 def _group_union(polys: np.ndarray, group: np.ndarray, count: int) -> np.ndarray:
     """Union of ``polys`` per group ``0..count-1``; empty polygon for empty groups."""
     out = np.empty(count, dtype=object)

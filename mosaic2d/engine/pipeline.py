@@ -23,10 +23,11 @@ from ..progress import Progress, ensure
 from ..tiles import TileSet
 from ..timing import StageTimer
 from ..invariants import GAP_SEGMENTS, grown_rings
+from ..nearest import reached
 from . import combinatorics, containment, growth
 from .diversity import ShapeBudget, frequency_stats
 from .matching import ShapeMatcher
-from .partition import BARRIER, chordal_axis_of_sets, reached
+from .partition import BARRIER, chordal_axis_of_sets
 from .placement import TileState, initial_state, invalid_tiles, tile_count
 
 
@@ -283,17 +284,22 @@ class Engine:
         """
         spacing = self.params.barrier_spacing * float(np.median(self.ring_spacing)) * self.base_size
         charts = self.domain.charts(state.centers, state.angles, spacing)
-        desired = self.desired(state)
+        poses = [chart.support_poses if chart.support_poses is not None else
+                 chart.to_chart(state.centers[chart.support], state.angles[chart.support]) for chart in charts]
+        # every chart's support samples in one pass, then cut chart by chart
+        support = np.concatenate([chart.support for chart in charts])
+        first = np.cumsum([0] + [len(chart.support) for chart in charts])
+        local, owner = self._samples(state.shape[support], state.scales[support], np.vstack([f for _, f in poses]))
+        cuts = np.searchsorted(owner, first)
+        c2 = np.vstack([c for c, _ in poses])
+        pos = [np.searchsorted(chart.support, chart.tiles) for chart in charts]
+        keep = _near_own(c2, local, owner, first, pos, self.desired(state)[support])
         parts = []
-        for chart in charts:
-            support = chart.support
-            c2, frames = chart.support_poses if chart.support_poses is not None else \
-                chart.to_chart(state.centers[support], state.angles[support])
-            a2 = np.arctan2(frames[:, 1, 0], frames[:, 0, 0])
-            local, owner = self._samples(state.shape[support], state.scales[support], frames)
-            pos = np.searchsorted(support, chart.tiles)
-            keep = _near_own(c2, local, owner, pos, desired[chart.tiles])
-            parts.append((chart, c2, a2, frames, local[keep], owner[keep], pos, (local, owner)))
+        for g, (chart, (c, frames)) in enumerate(zip(charts, poses)):
+            a, b = cuts[g], cuts[g + 1]
+            mine, own = local[a:b], owner[a:b] - first[g]
+            parts.append((chart, c, np.arctan2(frames[:, 1, 0], frames[:, 0, 0]), frames, mine[keep[a:b]],
+                          own[keep[a:b]], pos[g], (mine, own)))
         points = [np.vstack([local + c2[owner], chart.barrier]) for chart, c2, _, _, local, owner, _, _ in parts]
         shifts = _side_by_side(points)
         bases = np.cumsum([0] + [len(p[0].support) for p in parts])
@@ -660,23 +666,30 @@ SIZE_BINS = 12
 NEAR_OWN = 1.0
 
 
-def _near_own(c2: np.ndarray, local: np.ndarray, owner: np.ndarray, pos: np.ndarray, desired: np.ndarray) -> np.ndarray:
-    """Which samples of a chart's support tiles take part in its partition, ``(s,) bool``.
+def _near_own(c2: np.ndarray, local: np.ndarray, owner: np.ndarray, first: np.ndarray, pos: list[np.ndarray],
+              desired: np.ndarray) -> np.ndarray:
+    """Which samples of the charts' support tiles take part in their partitions, ``(s,) bool``.
 
-    All samples of the chart's own tiles (positions ``pos`` in the support,
-    desired sizes ``desired``), and the neighbours' samples within
-    :data:`NEAR_OWN` desired sizes of an own tile's outline radius from its
-    centre (one of the three nearest): further ones cannot bound an own
-    tile's cell. Where every support tile is an own tile (the plane), all.
+    The charts' support tiles come one chart after another (chart ``g``'s
+    from ``first[g]``, chart positions ``c2``; sample ``i`` belongs to tile
+    ``owner[i]``, ``local`` to its centre), its own tiles at positions
+    ``pos[g]`` in its support; ``desired`` is by support tile. Kept: all samples of
+    a chart's own tiles, and the neighbours' samples within :data:`NEAR_OWN`
+    desired sizes of an own tile's outline radius from its centre (one of
+    the three nearest own tiles of that chart): further ones cannot bound an
+    own tile's cell. Where every support tile is an own tile (the plane), all.
     """
+    own_at = np.concatenate([first[g] + p for g, p in enumerate(pos)])
     own = np.zeros(len(c2), dtype=bool)
-    own[pos] = True
+    own[own_at] = True
     if own.all():
         return np.ones(len(owner), dtype=bool)
     radius = np.zeros(len(c2))
     np.maximum.at(radius, owner, np.hypot(local[:, 0], local[:, 1]))
-    reach = radius[pos] + NEAR_OWN * desired
-    return own[owner] | reached(local + c2[owner], c2[pos], reach, 3)
+    reach = radius[own_at] + NEAR_OWN * desired[own_at]
+    point_bounds = np.searchsorted(owner, first)
+    centre_bounds = np.cumsum([0] + [len(p) for p in pos])
+    return own[owner] | reached(local + c2[owner], c2[own_at], reach, 3, point_bounds, centre_bounds)
 
 
 def _side_by_side(points: list[np.ndarray]) -> list[np.ndarray]:

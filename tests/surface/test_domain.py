@@ -473,6 +473,34 @@ def test_the_permutation_graph_spans_charts_and_joins_only_neighbours():
     assert np.linalg.norm(state.centers[pairs[:, 0]] - state.centers[pairs[:, 1]], axis=1).max() < 3 * spacing
 
 
+def test_each_chart_triangulates_its_own_tiles_and_the_neighbour_samples_near_them():
+    """The samples of a chart's partition, all charts computed at once: every sample of its own tiles, and those of
+    its support within ``NEAR_OWN`` desired sizes of the outline radius of one of the three own tiles nearest to it."""
+    from mosaic2d.engine.pipeline import NEAR_OWN
+
+    domain = SurfaceDomain(MESHES["sphere"](), chart_tiles=12)
+    n = 60
+    engine = Engine(domain, TILES, n, EngineParams())
+    state = initial_state(domain, TILES, n, np.random.default_rng(0), shrink=0.5)
+    parts = engine.partitions(state)
+    desired = engine.desired(state)
+    assert len(parts) > 2
+    trimmed = 0
+    for part in parts:
+        local, owner = part.outline  # every sample of the support, before trimming
+        xy = local + part.c2[owner]
+        radius = np.array([np.hypot(*local[owner == i].T).max() for i in range(len(part.chart.support))])
+        own = part.c2[part.pos]
+        d = np.linalg.norm(xy[:, None] - own[None], axis=2)
+        nearest = np.argsort(d, axis=1, kind="stable")[:, :3]
+        reach = radius[part.pos] + NEAR_OWN * desired[part.chart.tiles]
+        keep = np.isin(owner, part.pos) | (np.take_along_axis(d, nearest, axis=1) <= reach[nearest]).any(axis=1)
+        np.testing.assert_array_equal(part.local, local[keep])
+        np.testing.assert_array_equal(part.owner, owner[keep])
+        trimmed += int((~keep).sum())
+    assert trimmed > 0  # some neighbour samples lie too far to bound an own cell
+
+
 @pytest.mark.parametrize("kind", ["plane", "hemisphere"])
 def test_conflicts_among_some_tiles_gives_the_full_verdicts_on_them(kind):
     """``Domain.conflicts(polygons, among)`` tests only pairs with a tile of ``among`` (growth, verification),

@@ -156,19 +156,6 @@ def test_adjacency_is_every_pair_of_tiles_joined_by_a_delaunay_edge():
     assert {tuple(p) for p in axis.adjacency().tolist()} == joined
 
 
-def test_reached_is_within_reach_of_one_of_the_k_nearest_centres():
-    from mosaic2d.engine.partition import reached
-
-    rng = np.random.default_rng(2)
-    points, centres, reach = rng.uniform(0, 10, (400, 2)), rng.uniform(0, 10, (12, 2)), rng.uniform(0, 4, 12)
-    d = np.linalg.norm(points[:, None] - centres[None], axis=2)
-    nearest = np.argsort(d, axis=1)[:, :3]
-    expected = (np.take_along_axis(d, nearest, axis=1) <= reach[nearest]).any(axis=1)
-    assert 0 < expected.sum() < len(points)
-    np.testing.assert_array_equal(reached(points, centres, reach, 3), expected)
-    np.testing.assert_array_equal(reached(points, centres[:2], reach[:2], 3), (d[:, :2] <= reach[:2]).any(axis=1))
-
-
 def test_sets_triangulated_in_batches_give_each_inner_cell_of_the_whole():
     rng = np.random.default_rng(3)
     grid = np.stack(np.meshgrid(np.arange(4.0), np.arange(4.0)), -1).reshape(-1, 2) * 2.0

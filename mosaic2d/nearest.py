@@ -1,0 +1,79 @@
+"""The few nearest of a small set of centres, by brute force, set by set.
+
+The engine asks, at every relaxation step, which of a chart's own tiles lie
+nearest to each sample of its support (:func:`reached`). A chart's own
+tiles are few (a median of 9 on the bunny with 2,000 stones), so a compiled
+scan of all of them is the right tool, and the charts of a surface (about
+200 there) are solved in one call, each point against its own block of
+centres: one call a step instead of one per chart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+def k_nearest(points: np.ndarray, centres: np.ndarray, k: int, point_bounds: np.ndarray | None = None,
+              centre_bounds: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` nearest centres of each point and their distances, nearest first, ``(n, k)`` each.
+
+    Parameters
+    ----------
+    points : (n, d) float
+    centres : (m, d) float
+    k : int
+        Neighbours wanted; a block with fewer centres pads its rows with
+        index ``-1`` and distance ``inf``.
+    point_bounds, centre_bounds : (b + 1,) int, optional
+        Blocks: the points ``point_bounds[g]:point_bounds[g + 1]`` look only
+        among the centres ``centre_bounds[g]:centre_bounds[g + 1]``
+        (indices into all of ``centres``). Default: one block.
+
+    Of two centres at the same distance the one listed first comes first.
+    """
+    if k < 1:
+        raise ValueError(f"k must be at least 1, got {k}")
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    centres = np.ascontiguousarray(centres, dtype=np.float64)
+    if point_bounds is None:
+        point_bounds, centre_bounds = np.array([0, len(points)]), np.array([0, len(centres)])
+    return _k_nearest(points, centres, int(k), np.asarray(point_bounds, dtype=np.int64),
+                      np.asarray(centre_bounds, dtype=np.int64))
+
+
+def reached(points: np.ndarray, centres: np.ndarray, reach: np.ndarray, k: int,
+            point_bounds: np.ndarray | None = None, centre_bounds: np.ndarray | None = None) -> np.ndarray:
+    """Which ``points (n, 2)`` lie within ``reach`` of one of their ``k`` nearest ``centres (m, 2)``, ``(n,) bool``.
+
+    Blocks as :func:`k_nearest` (``reach`` indexed like ``centres``).
+    """
+    index, dist = k_nearest(points, centres, k, point_bounds, centre_bounds)
+    reach = np.asarray(reach, dtype=np.float64)
+    return ((index >= 0) & (dist <= reach[np.maximum(index, 0)])).any(axis=1)
+
+
+@njit(cache=True, nogil=True)
+def _k_nearest(points, centres, k, point_bounds, centre_bounds):
+    n, d = points.shape
+    index = np.full((n, k), -1, dtype=np.int64)
+    best = np.full((n, k), np.inf)
+    for g in range(len(point_bounds) - 1):
+        c0, c1 = centre_bounds[g], centre_bounds[g + 1]
+        for i in range(point_bounds[g], point_bounds[g + 1]):
+            found = 0  # the k nearest so far, by increasing distance
+            for j in range(c0, c1):
+                s = 0.0
+                for a in range(d):
+                    x = points[i, a] - centres[j, a]
+                    s += x * x
+                dist = np.sqrt(s)
+                if found == k and dist >= best[i, k - 1]:
+                    continue
+                at = found if found < k else k - 1
+                while at > 0 and best[i, at - 1] > dist:
+                    best[i, at], index[i, at] = best[i, at - 1], index[i, at - 1]
+                    at -= 1
+                best[i, at], index[i, at] = dist, j
+                found = min(found + 1, k)
+    return index, best
