@@ -5,7 +5,10 @@ nearest to each sample of its support (:func:`reached`). A chart's own
 tiles are few (a median of 9 on the bunny with 2,000 stones), so a compiled
 scan of all of them is the right tool, and the charts of a surface (about
 200 there) are solved in one call, each point against its own block of
-centres: one call a step instead of one per chart.
+centres: one call a step instead of one per chart. A surface also keeps
+each tile's 8 nearest chart seeds while orphan tiles become seeds, about
+20 times a step (``SurfaceDomain._groups``): :func:`k_nearest_more` adds
+the new seeds alone, where a k-d tree was queried for every tile each time.
 """
 
 from __future__ import annotations
@@ -40,6 +43,17 @@ def k_nearest(points: np.ndarray, centres: np.ndarray, k: int, point_bounds: np.
         point_bounds, centre_bounds = np.array([0, len(points)]), np.array([0, len(centres)])
     return _k_nearest(points, centres, int(k), np.asarray(point_bounds, dtype=np.int64),
                       np.asarray(centre_bounds, dtype=np.int64))
+
+
+def k_nearest_more(points: np.ndarray, centres: np.ndarray, first: int, index: np.ndarray, dist: np.ndarray) -> None:
+    """Update :func:`k_nearest` answers ``index, dist (n, k)`` in place for more centres, numbered from ``first``.
+
+    The result is what :func:`k_nearest` gives for all the centres at once
+    (the new ones are listed after the old), at the cost of the new ones
+    alone: a set of chart seeds that grows while tiles are assigned to them.
+    """
+    _k_nearest_more(np.ascontiguousarray(points, dtype=np.float64), np.ascontiguousarray(centres, dtype=np.float64),
+                    int(first), index, dist)
 
 
 def reached(points: np.ndarray, centres: np.ndarray, reach: np.ndarray, k: int,
@@ -77,3 +91,23 @@ def _k_nearest(points, centres, k, point_bounds, centre_bounds):
                 best[i, at], index[i, at] = dist, j
                 found = min(found + 1, k)
     return index, best
+
+
+@njit(cache=True, nogil=True)
+def _k_nearest_more(points, centres, first, index, best):
+    n, d = points.shape
+    k = index.shape[1]
+    for i in range(n):
+        for j in range(len(centres)):
+            s = 0.0
+            for a in range(d):
+                x = points[i, a] - centres[j, a]
+                s += x * x
+            dist = np.sqrt(s)
+            if dist >= best[i, k - 1]:  # padding is inf: a free slot takes any centre
+                continue
+            at = k - 1
+            while at > 0 and best[i, at - 1] > dist:
+                best[i, at], index[i, at] = best[i, at - 1], index[i, at - 1]
+                at -= 1
+            best[i, at], index[i, at] = dist, first + j

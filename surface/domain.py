@@ -47,6 +47,7 @@ from mosaic2d.errors import InputError
 from mosaic2d.geometry import polygon_area, transform_rings
 from mosaic2d.invariants import LayoutCheck, pose_mismatches
 from mosaic2d.layout import PlacedTile
+from mosaic2d.nearest import k_nearest, k_nearest_more
 
 from .barriers import barrier_segments, sample_segments
 from .collision import ball_pairs, collisions, padded_rings
@@ -483,11 +484,13 @@ class SurfaceDomain:
             seeds.append(int(np.argmax(dist)))
             dist = np.minimum(dist, np.linalg.norm(centers - centers[seeds[-1]], axis=1))
         ref = normals[seeds]
+        near, near_dist = k_nearest(centers, centers[seeds], 8)  # each tile's 8 nearest seeds, updated as seeds are added
         for refine in (False, True):
             while True:
-                group, orphans = self._assign(centers, normals, np.array(seeds), ref)
+                group, orphans = self._assign(centers, normals, near[:, :min(8, len(seeds))], ref)
                 if len(orphans) == 0:
                     break
+                k_nearest_more(centers, centers[orphans], len(seeds), near, near_dist)
                 seeds.extend(orphans)
                 ref = np.vstack([ref, normals[orphans]])
             if not refine:
@@ -500,16 +503,15 @@ class SurfaceDomain:
         used = np.flatnonzero(bounds[1:] > bounds[:-1])
         return [order[bounds[g]:bounds[g + 1]] for g in used], ref[used]
 
-    def _assign(self, centers, normals, seeds, ref) -> tuple[np.ndarray, list[int]]:
-        """Each tile's group (nearest of 8 seeds within ``chart_angle``), and new seeds for the tiles with none.
+    def _assign(self, centers, normals, near, ref) -> tuple[np.ndarray, list[int]]:
+        """Each tile's group (its nearest seed within ``chart_angle``), and new seeds for the tiles with none.
 
-        The new seeds are orphans picked in index order, each at least half a
-        typical chart's width from the others picked, so that one pass seeds
-        a whole uncovered patch without a reassignment per orphan.
+        ``near (n, k)``: each tile's nearest seeds, nearest first; ``ref``
+        the seeds' reference normals. The new seeds are orphans picked in
+        index order, each at least half a typical chart's width from the
+        others picked, so that one pass seeds a whole uncovered patch
+        without a reassignment per orphan.
         """
-        k = min(8, len(seeds))
-        _, near = cKDTree(centers[seeds]).query(centers, k=k)
-        near = near.reshape(len(centers), k)
         cos = np.einsum("ij,ikj->ik", normals, ref[near])
         ok = (np.abs(cos) if not self.orientable else cos) >= np.cos(np.radians(self.chart_angle))
         fine = ok.any(axis=1)

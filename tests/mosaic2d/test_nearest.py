@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from mosaic2d.nearest import k_nearest, reached
+from mosaic2d.nearest import k_nearest, k_nearest_more, reached
 
 
 def test_reached_is_within_reach_of_one_of_the_k_nearest_centres():
@@ -43,3 +43,14 @@ def test_blocks_look_only_among_their_own_centres():
     joint = reached(points, centres, reach, 3, point_bounds, centre_bounds)
     first = reached(points[:30], centres[:5], reach[:5], 3)
     np.testing.assert_array_equal(joint[:30], first)
+
+
+def test_more_centres_update_the_answers_as_if_given_at_once():
+    rng = np.random.default_rng(6)
+    points, centres = rng.uniform(0, 1, (500, 3)), rng.uniform(0, 1, (60, 3))
+    index, dist = k_nearest(points, centres[:3], 8)  # fewer centres than k: padded rows
+    for a, b in ((3, 10), (10, 11), (11, 60)):
+        k_nearest_more(points, centres[a:b], a, index, dist)
+    whole = k_nearest(points, centres, 8)
+    np.testing.assert_array_equal(index, whole[0])
+    np.testing.assert_array_equal(dist, whole[1])
