@@ -69,45 +69,38 @@ def reached(points: np.ndarray, centres: np.ndarray, reach: np.ndarray, k: int,
 
 @njit(cache=True, nogil=True)
 def _k_nearest(points, centres, k, point_bounds, centre_bounds):
-    n, d = points.shape
-    index = np.full((n, k), -1, dtype=np.int64)
-    best = np.full((n, k), np.inf)
+    index = np.full((len(points), k), -1, dtype=np.int64)
+    best = np.full((len(points), k), np.inf)
     for g in range(len(point_bounds) - 1):
-        c0, c1 = centre_bounds[g], centre_bounds[g + 1]
         for i in range(point_bounds[g], point_bounds[g + 1]):
-            found = 0  # the k nearest so far, by increasing distance
-            for j in range(c0, c1):
-                s = 0.0
-                for a in range(d):
-                    x = points[i, a] - centres[j, a]
-                    s += x * x
-                dist = np.sqrt(s)
-                if found == k and dist >= best[i, k - 1]:
-                    continue
-                at = found if found < k else k - 1
-                while at > 0 and best[i, at - 1] > dist:
-                    best[i, at], index[i, at] = best[i, at - 1], index[i, at - 1]
-                    at -= 1
-                best[i, at], index[i, at] = dist, j
-                found = min(found + 1, k)
+            _scan(points[i], centres, centre_bounds[g], centre_bounds[g + 1], 0, index[i], best[i])
     return index, best
 
 
 @njit(cache=True, nogil=True)
 def _k_nearest_more(points, centres, first, index, best):
-    n, d = points.shape
-    k = index.shape[1]
-    for i in range(n):
-        for j in range(len(centres)):
-            s = 0.0
-            for a in range(d):
-                x = points[i, a] - centres[j, a]
-                s += x * x
-            dist = np.sqrt(s)
-            if dist >= best[i, k - 1]:  # padding is inf: a free slot takes any centre
-                continue
-            at = k - 1
-            while at > 0 and best[i, at - 1] > dist:
-                best[i, at], index[i, at] = best[i, at - 1], index[i, at - 1]
-                at -= 1
-            best[i, at], index[i, at] = dist, first + j
+    for i in range(len(points)):
+        _scan(points[i], centres, 0, len(centres), first, index[i], best[i])
+
+
+@njit(cache=True, nogil=True)
+def _scan(point, centres, c0, c1, offset, index, best):
+    """Insert the centres ``c0:c1`` (numbered from ``offset``) into one point's sorted ``best``/``index`` row.
+
+    A free slot holds distance ``inf`` and takes any centre; of two at the
+    same distance the one scanned first stays first.
+    """
+    k = len(index)
+    for j in range(c0, c1):
+        s = 0.0
+        for a in range(len(point)):
+            x = point[a] - centres[j, a]
+            s += x * x
+        dist = np.sqrt(s)
+        if dist >= best[k - 1]:
+            continue
+        at = k - 1
+        while at > 0 and best[at - 1] > dist:
+            best[at], index[at] = best[at - 1], index[at - 1]
+            at -= 1
+        best[at], index[at] = dist, offset + j
