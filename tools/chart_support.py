@@ -1,6 +1,6 @@
 """How much of a surface's partition is support: chart sizes, support per own tile, normal turn between neighbours.
 
-    python tools/chart_support.py benchmarks/surface bunny-2000 fig8-double-torus-1530
+    python -m tools.chart_support benchmarks/surface bunny-2000 fig8-double-torus-1530
 
 For each run of a committed surface report (its first job), the charts the
 engine would build on the final layout (``SurfaceDomain.charts``): how many,
@@ -13,19 +13,17 @@ each tile and its six nearest tiles, which bounds how many tiles a chart of
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mosaic2d.io.layout_file import read_layout
+from tools.report_runs import first_layout, for_each_run
 
 
 def report(folder: Path, run_id: str) -> None:
-    runs = {r["id"]: r for r in json.loads((folder / "results.json").read_text())["runs"]}
-    layout = read_layout(folder / runs[run_id]["jobs"][0]["layout"])
+    layout = first_layout(folder, run_id)
     domain = layout.domain
     centers = np.array([t.center for t in layout.tiles])
     angles = np.array([t.angle for t in layout.tiles])
@@ -44,7 +42,4 @@ def report(folder: Path, run_id: str) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    for run in sys.argv[2:]:
-        report(Path(sys.argv[1]), run)
+    for_each_run(report, __doc__, sys.argv[1:])

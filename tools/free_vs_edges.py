@@ -4,19 +4,20 @@ For each picture, the same window of two runs' own renderings (free tiles on
 the left, ``--orient edges`` on the right, both with slits at 0.25), enlarged
 and set side by side::
 
-    python tools/free_vs_edges.py [REPORT_FOLDER] [OUT_FOLDER]
+    python -m tools.free_vs_edges [REPORT_FOLDER] [OUT_FOLDER]
 
 (defaults ``benchmarks/image`` and ``docs/images``).
 """
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+
+from tools.report_runs import runs_by_id
 
 #: Picture -> (free run, edge run, window (left, top, width, height) in the runs' picture pixels, enlargement).
 PAIRS = {
@@ -29,7 +30,7 @@ GAP = 16
 
 def side_by_side(report: Path, free: str, edges: str, window: tuple[int, int, int, int], zoom: float) -> Image.Image:
     """The ``window`` of runs ``free`` and ``edges`` (their first job's picture), enlarged by ``zoom``, side by side."""
-    runs = {run["id"]: run for run in json.loads((report / "results.json").read_text())["runs"]}
+    runs = runs_by_id(report)
     left, top, width, height = window
     size = (round(width * zoom), round(height * zoom))
     halves = [Image.open(report / runs[i]["jobs"][0]["picture"]).convert("RGB")

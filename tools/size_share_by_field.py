@@ -1,6 +1,6 @@
 """Where tiles fall short of their desired size: the Fig. 5c-d share by size field and by distance to the boundary.
 
-    python tools/size_share_by_field.py benchmarks/surface bunny-2000 face-mask-500
+    python -m tools.size_share_by_field benchmarks/surface bunny-2000 face-mask-500
 
 For each run of a committed report (its first job), the share of tiles whose
 size over the desired size is in [0.7, 1.2] (:mod:`mosaic2d.size_ratio`),
@@ -11,15 +11,14 @@ tiles. A developer script, not installed.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mosaic2d.io.layout_file import read_layout
 from mosaic2d.size_ratio import RANGE
+from tools.report_runs import first_layout, for_each_run
 
 
 def _share(ratio: np.ndarray) -> str:
@@ -33,8 +32,7 @@ def _open_edge_midpoints(mesh) -> np.ndarray:
 
 
 def report(folder: Path, run_id: str) -> None:
-    runs = {r["id"]: r for r in json.loads((folder / "results.json").read_text())["runs"]}
-    layout = read_layout(folder / runs[run_id]["jobs"][0]["layout"])
+    layout = first_layout(folder, run_id)
     domain = layout.domain
     centers = np.array([t.center for t in layout.tiles])
     field = domain.size_field(centers)
@@ -56,7 +54,4 @@ def report(folder: Path, run_id: str) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    for run in sys.argv[2:]:
-        report(Path(sys.argv[1]), run)
+    for_each_run(report, __doc__, sys.argv[1:])

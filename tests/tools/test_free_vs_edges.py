@@ -20,4 +20,4 @@ def test_each_picture_is_the_committed_pair_of_runs_cut_and_side_by_side():
         assert (made[:, width:width + GAP] == 255).all()
         assert not np.array_equal(made[:, :width], made[:, width + GAP:])  # two different layouts
         committed = np.asarray(Image.open(ROOT / "docs" / "images" / f"image_{name}_free_vs_edges.png").convert("RGB"))
-        assert np.array_equal(committed, made), f"run `python tools/free_vs_edges.py` ({name})"
+        assert np.array_equal(committed, made), f"run `python -m tools.free_vs_edges` ({name})"
