@@ -16,12 +16,11 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import shapely
 from numba import njit
-from scipy.spatial import Delaunay
 
+from .delaunay import delaunay
 from .outline import triangle_set_outlines
 
 #: Label of barrier samples (domain boundary, features).
@@ -300,147 +299,6 @@ def _emit(start, end, label, near, at, block, ax, ay, bx, by, lx, ly, left, righ
     start[at + block, 0], start[at + block, 1], end[at + block, 0], end[at + block, 1] = bx, by, ax, ay
     label[at], label[at + block] = left, right
     near[at, 0], near[at, 1], near[at + block, 0], near[at + block, 1] = l0, l1, r0, r1
-
-
-def delaunay(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Delaunay triangles ``(T, 3)`` of ``(N, 2)`` points and their neighbours ``(T, 3)``.
-
-    OpenCV's incremental ``Subdiv2D`` (five to seven times faster than
-    Qhull at this size) triangulates the points rounded to float32, with
-    the four corners of a square :data:`_CORNER` times their extent around
-    them; its triangles are mapped back to point indices and checked (every
-    point used, no edge in more than two triangles, the triangles tiling the
-    corners' square), and those with a corner are dropped. So a sliver along
-    the hull whose circumcircle reaches a corner (nearly collinear hull
-    points: the outer samples of charts side by side, straight barriers) is
-    left out, where Subdiv2D alone would lose it to its own far vertices and
-    the check would fail. Where a check fails (float32 duplicates,
-    breakdowns) Qhull (scipy) is used. ``neighbors[t, k]`` is the triangle
-    across the edge opposite vertex ``k`` (``-1`` on the boundary), as in
-    :class:`scipy.spatial.Delaunay`.
-    """
-    n = len(points)
-    result = _subdiv(points) if n >= 3 else None
-    if result is None:
-        dt = Delaunay(points)
-        return dt.simplices, dt.neighbors
-    return result
-
-
-#: Subdiv2D's predicates are tuned to coordinates of this magnitude: points are scaled to [0, _FRAME]^2.
-_FRAME = 1000.0
-#: Half-size of Subdiv2D's bounding square, in units of the points' extent.
-_PAD = 100.0
-#: Distance of the corners triangulated with the points from their bounding square, in units of their extent.
-_CORNER = 10.0
-
-
-def _subdiv(points):
-    n = len(points)
-    lo = points.min(axis=0)
-    extent = float(np.ptp(points, axis=0).max())
-    if not extent > 0:
-        return None
-    p32 = ((points - lo) * (_FRAME / extent)).astype(np.float32)
-    a, b = -_CORNER * _FRAME, (1.0 + _CORNER) * _FRAME  # exact in float32
-    p32 = np.ascontiguousarray(np.vstack([p32, np.array([[a, a], [b, a], [b, b], [a, b]], dtype=np.float32)]))
-    key = p32.view(np.uint64)[:, 0]
-    # Subdiv2D's virtual vertices far beyond the corners: the corners' square is the hull
-    mid = 0.5 * (a + b)
-    half = _PAD * _FRAME
-    sub = cv2.Subdiv2D((int(np.floor(mid - half)), int(np.floor(mid - half)), int(2 * half) + 2, int(2 * half) + 2))
-    try:
-        sub.insert(p32)
-    except cv2.error:
-        return None
-    corners = np.ascontiguousarray(sub.getTriangleList().reshape(-1, 2), dtype=np.float32).view(np.uint64)[:, 0]
-    if len(corners) == 0:
-        return None
-    tri, neighbors, area = _index_triangles(key, corners, p32.astype(np.float64))
-    square = (b - a) ** 2
-    if len(tri) == 0 or not abs(area - square) <= 1e-9 * square:
-        return None
-    keep = (tri < n).all(axis=1)
-    index = np.cumsum(keep) - 1
-    neighbors = np.where(neighbors >= 0, np.where(keep[neighbors], index[neighbors], -1), -1)
-    return tri[keep], neighbors[keep]
-
-
-@njit(cache=True, nogil=True)
-def _index_triangles(key, corners, points):
-    """Subdiv2D's triangles as point indices, their neighbours and total area; empty where a check fails.
-
-    ``key``: each point's float32 coordinates as one 64-bit word, ``corners``:
-    the triangles' corners the same way. Fails (``(0, 3)`` arrays) where two
-    points share a key, a corner is no point, a point is in no triangle, or
-    an edge is in more than two triangles. ``neighbors[t, k]`` is the
-    triangle across the edge opposite corner ``k``.
-    """
-    n = len(key)
-    fail = (np.empty((0, 3), dtype=np.int64), np.empty((0, 3), dtype=np.int64), 0.0)
-    bits = 1
-    while (1 << bits) < 2 * n:
-        bits += 1
-    size = 1 << bits
-    mask = np.uint64(size - 1)
-    table = np.full(size, -1, dtype=np.int64)
-    for i in range(n):  # open addressing, linear probing
-        slot = (key[i] * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(64 - bits)
-        while table[slot] >= 0:
-            if key[table[slot]] == key[i]:
-                return fail  # two points equal in float32
-            slot = (slot + np.uint64(1)) & mask
-        table[slot] = i
-    m = len(corners)
-    index = np.empty(m, dtype=np.int64)
-    used = np.zeros(n, dtype=np.bool_)
-    for c in range(m):
-        slot = (corners[c] * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(64 - bits)
-        while table[slot] >= 0 and key[table[slot]] != corners[c]:
-            slot = (slot + np.uint64(1)) & mask
-        if table[slot] < 0:
-            return fail  # a corner that is no point (a virtual vertex)
-        index[c] = table[slot]
-        used[table[slot]] = True
-    for i in range(n):
-        if not used[i]:
-            return fail
-    tri = index.reshape(-1, 3)
-    t_count = len(tri)
-    # edges grouped by their lower vertex (counting sort), matched by their upper one
-    start = np.zeros(n + 1, dtype=np.int64)
-    for t in range(t_count):
-        for k in range(3):
-            a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
-            start[min(a, b) + 1] += 1
-    for i in range(n):
-        start[i + 1] += start[i]
-    fill = start[:-1].copy()
-    upper = np.empty(3 * t_count, dtype=np.int64)
-    owner = np.empty(3 * t_count, dtype=np.int64)
-    for t in range(t_count):
-        for k in range(3):
-            a, b = tri[t, (k + 1) % 3], tri[t, (k + 2) % 3]
-            lo = min(a, b)
-            upper[fill[lo]] = max(a, b)
-            owner[fill[lo]] = 3 * t + k
-            fill[lo] += 1
-    neighbors = np.full(3 * t_count, -1, dtype=np.int64)
-    for i in range(n):
-        for x in range(start[i], start[i + 1]):
-            shared = 0
-            for y in range(start[i], start[i + 1]):
-                if y != x and upper[y] == upper[x]:
-                    shared += 1
-                    neighbors[owner[x]] = owner[y] // 3
-            if shared > 1:
-                return fail  # an edge in more than two triangles
-    area = 0.0
-    for t in range(t_count):
-        p, q, r = tri[t, 0], tri[t, 1], tri[t, 2]
-        area += 0.5 * abs((points[q, 0] - points[p, 0]) * (points[r, 1] - points[p, 1])
-                          - (points[q, 1] - points[p, 1]) * (points[r, 0] - points[p, 0]))
-    return tri.copy(), neighbors.reshape(-1, 3), area
 
 
 def _pieces(points, labels, tri):

@@ -10,7 +10,7 @@ import shapely
 from mosaic2d.invariants import validate
 from mosaic2d.picture.colour import tile_index_map
 from mosaic2d.picture.domain import SOFT_CLEARANCE, SOFT_SMOOTHING, image_domain, segment_regions
-from mosaic2d.picture.mosaic import image_mosaic
+from mosaic2d.picture.mosaic import image_mosaic, tile_size_for
 from mosaic2d.picture.quality import image_quality, straddling_tiles
 from mosaic2d.picture.straddle import ACROSS_SHARE, BarrierRegions
 from mosaic2d.tilesets import load_tileset
@@ -119,11 +119,12 @@ def test_no_stage_leaves_a_tile_across_a_soft_barrier(tiles):
     img = two_discs()
     layout = image_mosaic(img, load_tileset(tiles), n=60, features=0.5, barriers="soft", seed=1)
     validate(layout)
+    size = tile_size_for(img, 60, None)  # the segmentation depends on the tile size: the mosaic's own
     index = tile_index_map([t.polygon for t in layout.tiles], img.shape[:2])
-    across = straddling_tiles(index, segment_regions(img, 12.0, 0.5), len(layout.tiles), share=2 * ACROSS_SHARE)
+    across = straddling_tiles(index, segment_regions(img, size, 0.5), len(layout.tiles), share=2 * ACROSS_SHARE)
     pixels = np.bincount(index[index >= 0], minlength=len(layout.tiles))
     # pixels and the guard's point grid disagree by a pixel row along the line: a tenth of a small tile
     assert (pixels[across] < 0.25 * np.median(pixels)).all()
-    domain = image_domain(img, 12.0, features=0.5, barriers="soft")
+    domain = image_domain(img, size, features=0.5, barriers="soft")
     assert not domain.regions.across([shapely.Polygon(t.polygon) for t in layout.tiles]).any()
     assert layout.stats["coverage"]["grow"] > 0.75
