@@ -8,7 +8,9 @@ triangle, with none an *internal* triangle (Fig. 2). The chordal axis joins
 the midpoints of the two external edges of every external triangle, and the
 midpoints of the edges of every junction triangle to its centroid. These
 chords bound one cell per label: the cell of tile ``i`` is the union of the
-triangle pieces on its side of the chords.
+triangle pieces on its side of the chords. Barrier samples (section 5.3)
+bound no cell: next to them a tile's cell reaches most of the way to the
+barrier (:data:`BARRIER_SHARE`, not in the paper).
 """
 
 from __future__ import annotations
@@ -25,6 +27,15 @@ from .outline import triangle_set_outlines
 
 #: Label of barrier samples (domain boundary, features).
 BARRIER = -1
+#: Share of an edge between a tile sample and a barrier sample that the chordal axis gives the tile: its chord
+#: point is this far along the edge from the tile's end (a junction's centre moves toward the barrier sample
+#: alike). Section 5.3 takes the midpoints (0.5) and notes that the barrier samples' regions are "sufficiently
+#: small when tiles are packed tightly near the boundary"; with 0.95 a tile's cell reaches nearly to the
+#: barrier, so it grows against it sooner. Measured (seed 1, one change): Starry Night with 1,500 stones at
+#: 800 x 634, soft barriers at 0.125, 83.36 -> 83.84%, barriers off 85.77 -> 86.06%; convex-400 in the square,
+#: seeds 1-3, 88.14 -> 88.26% (mean); open meshes with 500 stones: face mask 78.81 -> 80.61%, plane with holes
+#: 71.75 -> 74.74%.
+BARRIER_SHARE = 0.95
 
 _EDGES = np.array([[0, 1], [1, 2], [2, 0]])
 
@@ -190,7 +201,7 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
     labels = np.asarray(labels)
     tri, neighbors = delaunay(points)
     start, end, label, near = _chords(np.ascontiguousarray(points), np.asarray(labels, dtype=np.int64),
-                                      np.ascontiguousarray(tri, dtype=np.int64))
+                                      np.ascontiguousarray(tri, dtype=np.int64), BARRIER_SHARE)
     return ChordalAxis(points, labels, tri, neighbors, start, end, label, near)
 
 
@@ -235,13 +246,16 @@ def _offsets(counts: list[int]) -> list:
 
 
 @njit(cache=True, nogil=True)
-def _chords(points, labels, tri):
+def _chords(points, labels, tri, share):
     """The directed chord segments of :func:`chordal_axis`: ``start, end (K, 2)``, ``label (K,)``, ``near (K, 2)``.
 
     External triangles (one internal edge, joining two samples of label A;
     the odd vertex of label B) give the chord joining the midpoints of their
     two external edges; junction triangles give the three segments from
-    their centroid to their edge midpoints. Every chord is emitted once per
+    their centroid to their edge midpoints. On an edge with a barrier
+    sample the point is ``share`` of the way from the tile's end
+    (:func:`_edge_point`), and a junction's centre moves toward its barrier
+    sample alike (:func:`_centre`). Every chord is emitted once per
     side, directed with its cell on the left, in blocks: the external
     triangles' A sides, their B sides, then per junction edge ``k`` the
     sides of vertex ``k`` and of vertex ``k + 1``; segments of barrier cells
@@ -271,23 +285,44 @@ def _chords(points, labels, tri):
             while labels[tri[t, k0]] != labels[tri[t, (k0 + 1) % 3]]:
                 k0 += 1
             va, vc, vb = tri[t, k0], tri[t, (k0 + 1) % 3], tri[t, (k0 + 2) % 3]
-            # m1: midpoint of edge k0 + 1 (vc, vb), m2: of edge k0 + 2 (vb, va)
-            m1x, m1y = 0.5 * (points[vc, 0] + points[vb, 0]), 0.5 * (points[vc, 1] + points[vb, 1])
-            m2x, m2y = 0.5 * (points[vb, 0] + points[va, 0]), 0.5 * (points[vb, 1] + points[va, 1])
+            # m1: the point of edge k0 + 1 (vc, vb), m2: of edge k0 + 2 (vb, va)
+            m1x, m1y = _edge_point(points, labels, vc, vb, share)
+            m2x, m2y = _edge_point(points, labels, vb, va, share)
             _emit(start, end, label, near, e, n_ext, m1x, m1y, m2x, m2y, points[va, 0], points[va, 1],
                   labels[va], labels[vb], va, vc, vb, -1)
             e += 1
         elif kind[t] == 3:
-            gx = (points[tri[t, 0], 0] + points[tri[t, 1], 0] + points[tri[t, 2], 0]) / 3.0
-            gy = (points[tri[t, 0], 1] + points[tri[t, 1], 1] + points[tri[t, 2], 1]) / 3.0
+            gx, gy = _centre(points, labels, tri[t], share)
             for k in range(3):
                 vi, vj = tri[t, k], tri[t, (k + 1) % 3]
-                mx, my = 0.5 * (points[vi, 0] + points[vj, 0]), 0.5 * (points[vi, 1] + points[vj, 1])
+                mx, my = _edge_point(points, labels, vi, vj, share)
                 _emit(start, end, label, near, 2 * n_ext + 2 * k * n_junction + j, n_junction, gx, gy, mx, my,
                       points[vi, 0], points[vi, 1], labels[vi], labels[vj], vi, -1, vj, -1)
             j += 1
     keep = label >= 0
     return start[keep], end[keep], label[keep], near[keep]
+
+
+@njit(cache=True, nogil=True)
+def _edge_point(points, labels, i, j, share):
+    """The chord's point on edge ``i``-``j``: its midpoint, or ``share`` of the way from a tile's end to a barrier's."""
+    if labels[i] >= 0 and labels[j] >= 0:
+        return 0.5 * (points[i, 0] + points[j, 0]), 0.5 * (points[i, 1] + points[j, 1])
+    if labels[i] < 0:
+        i, j = j, i  # from the tile's end
+    return points[i, 0] + share * (points[j, 0] - points[i, 0]), points[i, 1] + share * (points[j, 1] - points[i, 1])
+
+
+@njit(cache=True, nogil=True)
+def _centre(points, labels, corners, share):
+    """A junction triangle's centre: its centroid, moved toward its barrier sample as :func:`_edge_point` does."""
+    gx = (points[corners[0], 0] + points[corners[1], 0] + points[corners[2], 0]) / 3.0
+    gy = (points[corners[0], 1] + points[corners[1], 1] + points[corners[2], 1]) / 3.0
+    for k in range(3):
+        if labels[corners[k]] < 0:
+            f = 2.0 * share - 1.0
+            gx, gy = gx + f * (points[corners[k], 0] - gx), gy + f * (points[corners[k], 1] - gy)
+    return gx, gy
 
 
 @njit(cache=True)
@@ -301,13 +336,21 @@ def _emit(start, end, label, near, at, block, ax, ay, bx, by, lx, ly, left, righ
     near[at, 0], near[at, 1], near[at + block, 0], near[at + block, 1] = l0, l1, r0, r1
 
 
+def _edge_points(p: np.ndarray, lab: np.ndarray, share: float) -> np.ndarray:
+    """The chord points of every triangle edge (``_EDGES`` order), ``(T, 3, 2)``, as :func:`_edge_point` puts them."""
+    a, b = p[:, _EDGES[:, 0]], p[:, _EDGES[:, 1]]
+    la, lb = lab[:, _EDGES[:, 0]], lab[:, _EDGES[:, 1]]
+    tile, other = np.where((la < 0)[..., None], b, a), np.where((la < 0)[..., None], a, b)
+    return np.where(((la >= 0) & (lb >= 0))[..., None], 0.5 * (a + b), tile + share * (other - tile))
+
+
 def _pieces(points, labels, tri):
     """Triangle pieces and their labels: the cells' building blocks (Fig. 2)."""
     lab = labels[tri]
     p = points[tri]
     ext = lab[:, _EDGES[:, 0]] != lab[:, _EDGES[:, 1]]
     n_ext = ext.sum(axis=1)
-    mids = 0.5 * (p[:, _EDGES[:, 0]] + p[:, _EDGES[:, 1]])
+    mids = _edge_points(p, lab, BARRIER_SHARE)
     polys, owner = [], []
 
     it = n_ext == 0
@@ -328,6 +371,9 @@ def _pieces(points, labels, tri):
 
     jt = np.flatnonzero(n_ext == 3)
     g = p[jt].mean(axis=1)
+    barrier = lab[jt] < 0  # at most one corner of a junction (three labels)
+    at = barrier.any(axis=1)
+    g[at] += (2.0 * BARRIER_SHARE - 1.0) * (p[jt][at, np.argmax(barrier[at], axis=1)] - g[at])
     for v in range(3):
         prev_edge = (v + 2) % 3  # edge ending at v
         quad = np.stack([p[jt, v], mids[jt, v], g, mids[jt, prev_edge]], axis=1)

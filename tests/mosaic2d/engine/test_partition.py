@@ -1,7 +1,7 @@
 import numpy as np
 import shapely
 
-from mosaic2d.engine.partition import BARRIER, chordal_axis, chordal_axis_of_sets
+from mosaic2d.engine.partition import BARRIER, BARRIER_SHARE, chordal_axis, chordal_axis_of_sets
 from mosaic2d.engine.placement import initial_state
 from mosaic2d.geometry import resample_ring, similarity
 from mosaic2d.invariants import overlapping_pairs
@@ -44,6 +44,20 @@ def test_directed_segments_have_their_cell_on_the_left():
     probe = mid + 1e-6 * normal
     inside = shapely.covers(cells[axis.label], shapely.points(probe))
     assert inside.mean() > 0.99  # all but numerically degenerate slivers
+
+
+def test_a_tile_s_cell_reaches_the_barrier_share_of_the_way_to_it():
+    """Tile samples on x = 0, barrier samples on x = 1: chords and the cell end at x = BARRIER_SHARE (section 5.3)."""
+    pts = np.array([[0, 0], [0, 1], [0, 2], [1, 0.5], [1, 1.5]], dtype=float)
+    axis = chordal_axis(pts, np.array([0, 0, 0, BARRIER, BARRIER]))
+    assert set(axis.label.tolist()) == {0}  # a barrier bounds no cell of its own
+    xs = np.concatenate([axis.start[:, 0], axis.end[:, 0]])
+    np.testing.assert_allclose(xs.max(), BARRIER_SHARE)
+    cell = axis.cells(1)[0]
+    np.testing.assert_allclose(cell.bounds[2], BARRIER_SHARE)
+    # the same between two tiles: the midpoints
+    tiles = chordal_axis(pts, np.array([0, 0, 0, 1, 1])).cells(2)
+    np.testing.assert_allclose(tiles[0].bounds[2], 0.5)
 
 
 def test_triangle_classification_on_a_hand_made_case():
