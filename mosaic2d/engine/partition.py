@@ -10,7 +10,9 @@ midpoints of the edges of every junction triangle to its centroid. These
 chords bound one cell per label: the cell of tile ``i`` is the union of the
 triangle pieces on its side of the chords. Barrier samples (section 5.3)
 bound no cell: next to them a tile's cell reaches most of the way to the
-barrier (:data:`BARRIER_SHARE`, not in the paper).
+barrier (:data:`BARRIER_SHARE`, not in the paper). With label weights (the
+tiles' desired sizes) the split between two tiles follows their ratio, not
+the midpoint (:func:`chordal_axis`, not in the paper either).
 """
 
 from __future__ import annotations
@@ -64,6 +66,8 @@ class ChordalAxis:
         (``-1`` where there is only one): the samples whose Voronoi regions
         the segment meets, i.e. the paper's ``E_i`` sets read off the
         triangulation (section 5.4).
+    weights : (L,) float or None
+        The label weights the chords were placed by (:func:`chordal_axis`).
     """
 
     points: np.ndarray
@@ -74,6 +78,7 @@ class ChordalAxis:
     end: np.ndarray
     label: np.ndarray
     near: np.ndarray
+    weights: np.ndarray | None = None
 
     def edges(self) -> np.ndarray:
         """Unique Delaunay edges, ``(E, 2)`` int: each from the triangle of lower index beside it."""
@@ -119,7 +124,7 @@ class ChordalAxis:
         split at the centroid). Used for checks and pictures; the engine
         works on the directed segments directly.
         """
-        pieces, owner = _pieces(self.points, self.labels, self.triangles)
+        pieces, owner = _pieces(self.points, self.labels, self.triangles, _weights(self.labels, self.weights))
         keep = owner >= 0
         return _group_union(pieces[keep], owner[keep], count)
 
@@ -187,7 +192,7 @@ def _group_union(polys: np.ndarray, group: np.ndarray, count: int) -> np.ndarray
     return out
 
 
-def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
+def chordal_axis(points: np.ndarray, labels: np.ndarray, weights: np.ndarray | None = None) -> ChordalAxis:
     """Chordal axis transform of labelled boundary samples.
 
     Parameters
@@ -196,13 +201,30 @@ def chordal_axis(points: np.ndarray, labels: np.ndarray) -> ChordalAxis:
         Samples along tile boundaries and barriers (no duplicates).
     labels : (N,) int
         Tile index per sample (``>= 0``) or :data:`BARRIER`.
+    weights : (L,) float, optional
+        A positive weight per label, e.g. the tiles' desired sizes. On an
+        edge between samples of tiles ``i`` and ``j`` the chord point lies
+        ``w_i / (w_i + w_j)`` of the way from ``i`` (the midpoint where they
+        are equal, and everywhere without weights), and a junction's centre
+        is its corners' mean weighted by ``1 / w``, so a tile meant to be
+        larger gets the larger share of the gap around it. Not in the paper,
+        whose midway split lets small neighbours hold back a large tile in
+        a varying size field (a power diagram's idea, on the chordal axis).
     """
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
     tri, neighbors = delaunay(points)
     start, end, label, near = _chords(np.ascontiguousarray(points), np.asarray(labels, dtype=np.int64),
-                                      np.ascontiguousarray(tri, dtype=np.int64), BARRIER_SHARE)
-    return ChordalAxis(points, labels, tri, neighbors, start, end, label, near)
+                                      np.ascontiguousarray(tri, dtype=np.int64), BARRIER_SHARE,
+                                      _weights(labels, weights))
+    return ChordalAxis(points, labels, tri, neighbors, start, end, label, near, weights)
+
+
+def _weights(labels: np.ndarray, weights: np.ndarray | None) -> np.ndarray:
+    """The label weights as float64, all ones where none are given."""
+    if weights is None:
+        return np.ones(int(np.max(labels, initial=0)) + 1)
+    return np.ascontiguousarray(weights, dtype=np.float64)
 
 
 #: Groups of point sets (charts side by side) triangulated at once, each its own Delaunay, in threads (OpenCV's
@@ -211,7 +233,7 @@ BATCHES = 2
 
 
 def chordal_axis_of_sets(point_sets: list[np.ndarray], label_sets: list[np.ndarray],
-                         batches: int = BATCHES) -> ChordalAxis:
+                         batches: int = BATCHES, weights: np.ndarray | None = None) -> ChordalAxis:
     """:func:`chordal_axis` of point sets lying apart (charts side by side), in ``batches`` threads, joined.
 
     The sets are cut into ``batches`` runs of consecutive sets of about as
@@ -220,6 +242,7 @@ def chordal_axis_of_sets(point_sets: list[np.ndarray], label_sets: list[np.ndarr
     Only the triangles that would bridge two runs are missing, far outside
     every set and met only by the samples on a set's hull (the support
     tiles around a chart's own tiles). One set is triangulated whole.
+    ``weights``: :func:`chordal_axis`'s, indexed by the labels of all sets.
     """
     sizes = np.array([len(p) for p in point_sets])
     total = int(sizes.sum())
@@ -227,16 +250,17 @@ def chordal_axis_of_sets(point_sets: list[np.ndarray], label_sets: list[np.ndarr
     cuts = np.unique(np.clip(np.concatenate([[0], cuts, [len(point_sets)]]), 0, len(point_sets)))
     runs = [(np.vstack(point_sets[a:b]), np.concatenate(label_sets[a:b])) for a, b in zip(cuts[:-1], cuts[1:])]
     if len(runs) == 1:
-        return chordal_axis(*runs[0])
+        return chordal_axis(*runs[0], weights)
     with ThreadPoolExecutor(len(runs)) as pool:
-        axes = list(pool.map(lambda run: chordal_axis(*run), runs))
+        axes = list(pool.map(lambda run: chordal_axis(*run, weights), runs))
     point = _offsets([len(a.points) for a in axes])  # each run's indices into the joined points ...
     triangle = _offsets([len(a.triangles) for a in axes])  # ... and triangles
     return ChordalAxis(np.vstack([a.points for a in axes]), np.concatenate([a.labels for a in axes]),
                        np.vstack([p(a.triangles) for a, p in zip(axes, point)]),
                        np.vstack([t(a.neighbors) for a, t in zip(axes, triangle)]),
                        np.vstack([a.start for a in axes]), np.vstack([a.end for a in axes]),
-                       np.concatenate([a.label for a in axes]), np.vstack([p(a.near) for a, p in zip(axes, point)]))
+                       np.concatenate([a.label for a in axes]), np.vstack([p(a.near) for a, p in zip(axes, point)]),
+                       weights)
 
 
 def _offsets(counts: list[int]) -> list:
@@ -246,7 +270,7 @@ def _offsets(counts: list[int]) -> list:
 
 
 @njit(cache=True, nogil=True)
-def _chords(points, labels, tri, share):
+def _chords(points, labels, tri, share, weights):
     """The directed chord segments of :func:`chordal_axis`: ``start, end (K, 2)``, ``label (K,)``, ``near (K, 2)``.
 
     External triangles (one internal edge, joining two samples of label A;
@@ -255,7 +279,8 @@ def _chords(points, labels, tri, share):
     their centroid to their edge midpoints. On an edge with a barrier
     sample the point is ``share`` of the way from the tile's end
     (:func:`_edge_point`), and a junction's centre moves toward its barrier
-    sample alike (:func:`_centre`). Every chord is emitted once per
+    sample alike (:func:`_centre`); between tiles of unequal ``weights``
+    both follow the weights (:func:`chordal_axis`). Every chord is emitted once per
     side, directed with its cell on the left, in blocks: the external
     triangles' A sides, their B sides, then per junction edge ``k`` the
     sides of vertex ``k`` and of vertex ``k + 1``; segments of barrier cells
@@ -286,16 +311,16 @@ def _chords(points, labels, tri, share):
                 k0 += 1
             va, vc, vb = tri[t, k0], tri[t, (k0 + 1) % 3], tri[t, (k0 + 2) % 3]
             # m1: the point of edge k0 + 1 (vc, vb), m2: of edge k0 + 2 (vb, va)
-            m1x, m1y = _edge_point(points, labels, vc, vb, share)
-            m2x, m2y = _edge_point(points, labels, vb, va, share)
+            m1x, m1y = _edge_point(points, labels, vc, vb, share, weights)
+            m2x, m2y = _edge_point(points, labels, vb, va, share, weights)
             _emit(start, end, label, near, e, n_ext, m1x, m1y, m2x, m2y, points[va, 0], points[va, 1],
                   labels[va], labels[vb], va, vc, vb, -1)
             e += 1
         elif kind[t] == 3:
-            gx, gy = _centre(points, labels, tri[t], share)
+            gx, gy = _centre(points, labels, tri[t], share, weights)
             for k in range(3):
                 vi, vj = tri[t, k], tri[t, (k + 1) % 3]
-                mx, my = _edge_point(points, labels, vi, vj, share)
+                mx, my = _edge_point(points, labels, vi, vj, share, weights)
                 _emit(start, end, label, near, 2 * n_ext + 2 * k * n_junction + j, n_junction, gx, gy, mx, my,
                       points[vi, 0], points[vi, 1], labels[vi], labels[vj], vi, -1, vj, -1)
             j += 1
@@ -304,18 +329,38 @@ def _chords(points, labels, tri, share):
 
 
 @njit(cache=True, nogil=True)
-def _edge_point(points, labels, i, j, share):
-    """The chord's point on edge ``i``-``j``: its midpoint, or ``share`` of the way from a tile's end to a barrier's."""
+def _edge_point(points, labels, i, j, share, weights):
+    """The chord's point on edge ``i``-``j``.
+
+    Between two tiles, ``w_i / (w_i + w_j)`` of the way from ``i`` (the
+    midpoint where the weights are equal); else ``share`` of the way from
+    the tile's end to the barrier's.
+    """
     if labels[i] >= 0 and labels[j] >= 0:
-        return 0.5 * (points[i, 0] + points[j, 0]), 0.5 * (points[i, 1] + points[j, 1])
+        wi, wj = weights[labels[i]], weights[labels[j]]
+        if wi == wj:
+            return 0.5 * (points[i, 0] + points[j, 0]), 0.5 * (points[i, 1] + points[j, 1])
+        f = wi / (wi + wj)
+        return points[i, 0] + f * (points[j, 0] - points[i, 0]), points[i, 1] + f * (points[j, 1] - points[i, 1])
     if labels[i] < 0:
         i, j = j, i  # from the tile's end
     return points[i, 0] + share * (points[j, 0] - points[i, 0]), points[i, 1] + share * (points[j, 1] - points[i, 1])
 
 
 @njit(cache=True, nogil=True)
-def _centre(points, labels, corners, share):
-    """A junction triangle's centre: its centroid, moved toward its barrier sample as :func:`_edge_point` does."""
+def _centre(points, labels, corners, share, weights):
+    """A junction triangle's centre.
+
+    Its centroid, moved toward its barrier sample as :func:`_edge_point`
+    does; between three tiles of unequal weights, their corners' mean
+    weighted by ``1 / w`` (on each edge it would give the edge's point).
+    """
+    a, b, c = labels[corners[0]], labels[corners[1]], labels[corners[2]]
+    if a >= 0 and b >= 0 and c >= 0 and not (weights[a] == weights[b] and weights[b] == weights[c]):
+        ia, ib, ic = 1.0 / weights[a], 1.0 / weights[b], 1.0 / weights[c]
+        total = ia + ib + ic
+        return ((points[corners[0], 0] * ia + points[corners[1], 0] * ib + points[corners[2], 0] * ic) / total,
+                (points[corners[0], 1] * ia + points[corners[1], 1] * ib + points[corners[2], 1] * ic) / total)
     gx = (points[corners[0], 0] + points[corners[1], 0] + points[corners[2], 0]) / 3.0
     gy = (points[corners[0], 1] + points[corners[1], 1] + points[corners[2], 1]) / 3.0
     for k in range(3):
@@ -336,21 +381,24 @@ def _emit(start, end, label, near, at, block, ax, ay, bx, by, lx, ly, left, righ
     near[at, 0], near[at, 1], near[at + block, 0], near[at + block, 1] = l0, l1, r0, r1
 
 
-def _edge_points(p: np.ndarray, lab: np.ndarray, share: float) -> np.ndarray:
+def _edge_points(p: np.ndarray, lab: np.ndarray, share: float, weights: np.ndarray) -> np.ndarray:
     """The chord points of every triangle edge (``_EDGES`` order), ``(T, 3, 2)``, as :func:`_edge_point` puts them."""
     a, b = p[:, _EDGES[:, 0]], p[:, _EDGES[:, 1]]
     la, lb = lab[:, _EDGES[:, 0]], lab[:, _EDGES[:, 1]]
+    tiles = (la >= 0) & (lb >= 0)
+    wa, wb = weights[np.maximum(la, 0)], weights[np.maximum(lb, 0)]
+    f = np.where(tiles, wa / (wa + wb), share)[..., None]
     tile, other = np.where((la < 0)[..., None], b, a), np.where((la < 0)[..., None], a, b)
-    return np.where(((la >= 0) & (lb >= 0))[..., None], 0.5 * (a + b), tile + share * (other - tile))
+    return np.where((tiles & (wa == wb))[..., None], 0.5 * (a + b), tile + f * (other - tile))
 
 
-def _pieces(points, labels, tri):
+def _pieces(points, labels, tri, weights):
     """Triangle pieces and their labels: the cells' building blocks (Fig. 2)."""
     lab = labels[tri]
     p = points[tri]
     ext = lab[:, _EDGES[:, 0]] != lab[:, _EDGES[:, 1]]
     n_ext = ext.sum(axis=1)
-    mids = _edge_points(p, lab, BARRIER_SHARE)
+    mids = _edge_points(p, lab, BARRIER_SHARE, weights)
     polys, owner = [], []
 
     it = n_ext == 0
@@ -374,6 +422,9 @@ def _pieces(points, labels, tri):
     barrier = lab[jt] < 0  # at most one corner of a junction (three labels)
     at = barrier.any(axis=1)
     g[at] += (2.0 * BARRIER_SHARE - 1.0) * (p[jt][at, np.argmax(barrier[at], axis=1)] - g[at])
+    inverse = 1.0 / weights[np.maximum(lab[jt], 0)]
+    unequal = ~at & (inverse.min(axis=1) != inverse.max(axis=1))
+    g[unequal] = (p[jt][unequal] * inverse[unequal, :, None]).sum(axis=1) / inverse[unequal].sum(axis=1)[:, None]
     for v in range(3):
         prev_edge = (v + 2) % 3  # edge ending at v
         quad = np.stack([p[jt, v], mids[jt, v], g, mids[jt, prev_edge]], axis=1)

@@ -280,7 +280,9 @@ class Engine:
         its tile), and triangulated together, half of them in each of two
         threads (:func:`~mosaic2d.engine.partition.chordal_axis_of_sets`):
         two calls instead of one per chart. The plane has a single chart,
-        which keeps its coordinates.
+        which keeps its coordinates. The gap between two tiles is split by
+        their desired sizes (``chordal_axis`` weights), so in a varying size
+        field a tile meant to be larger is not held back by small neighbours.
         """
         spacing = self.params.barrier_spacing * float(np.median(self.ring_spacing)) * self.base_size
         charts = self.domain.charts(state.centers, state.angles, spacing)
@@ -293,7 +295,8 @@ class Engine:
         cuts = np.searchsorted(owner, first)
         c2 = np.vstack([c for c, _ in poses])
         pos = [np.searchsorted(chart.support, chart.tiles) for chart in charts]
-        keep = _near_own(c2, local, owner, first, pos, self.desired(state)[support])
+        desired = self.desired(state)[support]
+        keep = _near_own(c2, local, owner, first, pos, desired)
         parts = []
         for g, (chart, (c, frames)) in enumerate(zip(charts, poses)):
             a, b = cuts[g], cuts[g + 1]
@@ -305,7 +308,8 @@ class Engine:
         bases = np.cumsum([0] + [len(p[0].support) for p in parts])
         labels = [np.concatenate([p[5] + base, np.full(len(p[0].barrier), BARRIER)]) for p, base in zip(parts, bases)]
         with self.timer("partition"):
-            axis = chordal_axis_of_sets([x + d for x, d in zip(points, shifts)], labels)
+            axis = chordal_axis_of_sets([x + d for x, d in zip(points, shifts)], labels,
+                                        weights=desired)
         return [ChartPartition(chart, c2, a2, frames, local, owner, axis, pos, int(base), shift, outline)
                 for (chart, c2, a2, frames, local, owner, pos, outline), base, shift in zip(parts, bases, shifts)]
 

@@ -60,6 +60,30 @@ def test_a_tile_s_cell_reaches_the_barrier_share_of_the_way_to_it():
     np.testing.assert_allclose(tiles[0].bounds[2], 0.5)
 
 
+def test_weights_split_the_gap_between_two_tiles_by_their_ratio():
+    pts = np.array([[0, 0], [0, 1], [0, 2], [1, 0.5], [1, 1.5]], dtype=float)
+    axis = chordal_axis(pts, np.array([0, 0, 0, 1, 1]), weights=np.array([2.0, 1.0]))
+    np.testing.assert_allclose(np.unique(np.round(np.r_[axis.start[:, 0], axis.end[:, 0]], 9)), [2 / 3])
+    cells = axis.cells(2)
+    np.testing.assert_allclose([cells[0].bounds[2], cells[1].bounds[0]], [2 / 3, 2 / 3])
+
+
+def test_weighted_cells_are_disjoint_contain_their_tiles_and_lie_left_of_their_chords():
+    plain, _, _ = _configuration(convex(20, seed=1), 30, 3.0, 0)
+    weights = np.random.default_rng(5).uniform(0.5, 2.0, 30)
+    axis = chordal_axis(plain.points, plain.labels, weights=weights)
+    cells = axis.cells(30)
+    assert len(overlapping_pairs(cells)) == 0
+    own = axis.labels >= 0  # every sample lies in its tile's cell (between samples a light tile's may be cut)
+    assert shapely.covers(cells[axis.labels[own]], shapely.points(axis.points[own])).all()
+    heavy = weights > np.median(weights)  # the heavier tiles take more of the space than without weights
+    assert shapely.area(cells[heavy]).sum() > shapely.area(plain.cells(30)[heavy]).sum()
+    e = axis.end - axis.start
+    normal = np.c_[-e[:, 1], e[:, 0]] / np.linalg.norm(e, axis=1)[:, None]
+    probe = 0.5 * (axis.start + axis.end) + 1e-6 * normal
+    assert shapely.covers(cells[axis.label], shapely.points(probe)).mean() > 0.99
+
+
 def test_triangle_classification_on_a_hand_made_case():
     # two tiles (labels 0 and 1) facing each other: every chord separates 0 from 1
     pts = np.array([[0, 0], [0, 1], [0, 2], [1, 0.5], [1, 1.5]], dtype=float)
