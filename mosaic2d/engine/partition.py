@@ -418,13 +418,14 @@ def _pieces(points, labels, tri, weights):
     owner.append(lab[et, o])
 
     jt = np.flatnonzero(n_ext == 3)
-    g = p[jt].mean(axis=1)
+    corners = p[jt]
+    g = corners.mean(axis=1)
     barrier = lab[jt] < 0  # at most one corner of a junction (three labels)
     at = barrier.any(axis=1)
-    g[at] += (2.0 * BARRIER_SHARE - 1.0) * (p[jt][at, np.argmax(barrier[at], axis=1)] - g[at])
+    g[at] += (2.0 * BARRIER_SHARE - 1.0) * (corners[at, np.argmax(barrier[at], axis=1)] - g[at])
     inverse = 1.0 / weights[np.maximum(lab[jt], 0)]
     unequal = ~at & (inverse.min(axis=1) != inverse.max(axis=1))
-    g[unequal] = (p[jt][unequal] * inverse[unequal, :, None]).sum(axis=1) / inverse[unequal].sum(axis=1)[:, None]
+    g[unequal] = (corners[unequal] * inverse[unequal, :, None]).sum(axis=1) / inverse[unequal].sum(axis=1)[:, None]
     for v in range(3):
         prev_edge = (v + 2) % 3  # edge ending at v
         quad = np.stack([p[jt, v], mids[jt, v], g, mids[jt, prev_edge]], axis=1)
